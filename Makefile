@@ -5,12 +5,14 @@ CFLAGS  ?= -O3 -g
 # AVX2 where the processor has it (results are the same bits: ISO C mode
 # contracts no FMA and no reduction is reordered)
 ARCH    ?= $(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo -mavx2)
-override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude -Isrc
+LAYERS   = engine chain config io run
+override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS))
 LDLIBS   = -lyaml -lgsl -lgslcblas -lm
 BUILD   ?= build
 
-LIB_SRC  = $(wildcard src/*.c)
+LIB_SRC  = $(wildcard $(addsuffix /*.c,$(addprefix src/,$(LAYERS))))
 LIB_OBJ  = $(patsubst src/%.c,$(BUILD)/obj/%.o,$(LIB_SRC))
+LIB_HDR  = $(wildcard include/*.h include/anguilla/*.h src/*/*.h)
 APP_SRC  = $(wildcard app/*.c)
 APP_OBJ  = $(patsubst app/%.c,$(BUILD)/obj/app_%.o,$(APP_SRC))
 TESTS    = $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
@@ -19,9 +21,10 @@ TESTS    = $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 all: build
 build: $(BUILD)/anguilla
 
-$(BUILD)/obj/%.o: src/%.c $(wildcard include/*.h src/*.h) | $(BUILD)/obj
+$(BUILD)/obj/%.o: src/%.c $(LIB_HDR)
+	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
-$(BUILD)/obj/app_%.o: app/%.c $(wildcard include/*.h app/*.h) | $(BUILD)/obj
+$(BUILD)/obj/app_%.o: app/%.c $(LIB_HDR) $(wildcard app/*.h) | $(BUILD)/obj
 	$(CC) $(CFLAGS) -c $< -o $@
 $(BUILD)/libanguilla.a: $(LIB_OBJ)
 	ar rcs $@ $^

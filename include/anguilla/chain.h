@@ -1,0 +1,149 @@
+/* anguilla, the poly-articulated prototype (issue 4): the body cut into a head
+ * and n rigid vertebrae joined by spherical, universal or revolute joints, with
+ * the Morison fluid of the continuous model per vertebra; inverse dynamics
+ * with a free-floating head (composite inertias, O(n)) and direct dynamics
+ * (articulated bodies, O(n)).  Khalil, Gallot, Boyer, IEEE Trans. SMC-C 37(6),
+ * 2007 for the problem; the recursions are derived in docs/discrete.md. */
+#ifndef ANGUILLA_CHAIN_H
+#define ANGUILLA_CHAIN_H
+
+#include "anguilla/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum {
+  AN_JOINT_SPHERICAL = 0, /* 3 dof: the joint quaternion, relative angular velocity (child frame) */
+  AN_JOINT_UNIVERSAL = 1, /* 2 dof: yaw about the parent's t3 then pitch about the child's t2 */
+  AN_JOINT_REVOLUTE = 2   /* 1 dof: yaw about t3 (planar) */
+} an_joint_kind;
+
+#define AN_CHAIN_NG 6 /* Gauss points per vertebra for the drag */
+
+/* The discrete body, immutable.  Body 0 is the head, bodies 1..n the vertebrae;
+ * body j spans [X[j], X[j+1]] of the profile, straight along its t1; joint j
+ * (1..n) joins body j-1 (parent) to body j at X[j].  Each body's frame has its
+ * origin at its proximal end (the nose for the head) and the orientation of
+ * the section at the body's middle. */
+typedef struct an_chain {
+  an_model *m;       /* owned: the continuous model (profile, fluid, gait), fine mesh */
+  int n;             /* joints; n + 1 bodies */
+  an_joint_kind joint;
+  int nd;            /* dof per joint: 3, 2, 1 */
+  int substeps;      /* Magnus steps per joint interval of the gait conversion */
+  double L;
+  double *X;         /* n + 2 abscissas */
+  double *len;       /* n + 1 body lengths */
+  double *mass;      /* n + 1 */
+  double *prop;      /* (n + 1) x AN_CH_NPROP: the integrals of the profile per body */
+  double *Mi;        /* (n + 1) x 36: body + added-mass inertia about the origin, body frame */
+  double *gs, *gw;   /* (n + 1) x NG: Gauss abscissas from the origin and weights */
+  double *gC;        /* (n + 1) x NG x 4: C_ld1, C_ld2, C_ld3, C_ad1 at the Gauss points */
+  double total_mass;
+  double stiffness, damping; /* passive joints: tau = -k theta - c nu */
+} an_chain;
+
+/* Joint torques for direct dynamics at time t and joint state (q: n x 4, nu:
+ * n x 3), into tau (n x 3, the first nd of each used). */
+typedef void (*an_chain_torque_fn)(const an_chain *ch, double t, const double *q,
+                                   const double *nu, void *user, double *tau);
+
+/* Passive joints: tau = -stiffness theta - damping nu (theta: the rotation
+ * vector of a spherical joint, the angles of the others). */
+void an_chain_torque_passive(const an_chain *ch, double t, const double *q, const double *nu,
+                             void *user, double *tau);
+
+typedef enum { AN_CHAIN_PRESCRIBED = 0, AN_CHAIN_TORQUE = 1 } an_chain_mode;
+
+struct an_chain_data;
+
+/* A PD law tracking the gait (the user of an_chain_torque_pd), from
+ * an_chain_pd_create; its scratch (the gait state, an inverse-dynamics
+ * workspace) is allocated there, once. */
+typedef struct an_chain_pd {
+  double kp, kd;       /* N m/rad, N m s/rad */
+  int feedforward;     /* add the inverse-dynamics torque of the gait state */
+  unsigned char *passive; /* n + 1 flags (index = joint, 0 unused): tau = -k theta - c nu */
+  const struct an_chain_data *cd; /* the data it drives: its head state feeds the feed-forward */
+  struct an_chain_data *gd;       /* scratch: gait joints at t, inverse dynamics */
+} an_chain_pd;
+
+/* PD law (an_chain_torque_fn, user an an_chain_pd): for the active joints
+ * tau = kp e + kd (nu_d' - nu) [+ tau_ff], q_d, nu_d from an_chain_gait_joints
+ * at t; e the rotation vector of q^-1 q_d (spherical, child frame, nu_d' = the
+ * desired velocity turned into the actual child frame) or the angle
+ * differences (universal, revolute; nu_d' = nu_d); tau_ff the torque of the
+ * inverse dynamics with the joints on the gait at t and the head at the
+ * driven data's current state (turned like nu_d).  Passive joints: as
+ * an_chain_torque_passive.  docs/discrete.md, "PD tracking". */
+void an_chain_torque_pd(const an_chain *ch, double t, const double *q, const double *nu,
+                        void *user, double *tau);
+
+typedef struct an_chain_data {
+  an_chain_mode mode;  /* prescribed: joints follow the gait (inverse dynamics);
+                        * torque: torque_fn drives them (direct dynamics) */
+  an_chain_torque_fn torque_fn;
+  void *torque_user;
+  double t;
+  double r_o[3], q_o[4], v_o[3], w_o[3]; /* head: nose, orientation, earth frame */
+  double a_o[3], dw_o[3];                /* head acceleration, earth frame */
+  double *q;    /* n x 4 joint positions: quaternion (spherical), angles (others) */
+  double *nu;   /* n x 3 joint velocities (dof) */
+  double *nud;  /* n x 3 joint accelerations */
+  double *tau;  /* n x 3 joint torques (dof) */
+  double *fj;   /* n x 6 wrench of body j-1 on body j at joint j, child frame */
+  double *Mj;   /* n x 3 torque at joint j in the joint frame (half-way rotation) */
+  double *nj;   /* n x 3 force at joint j in the joint frame */
+  /* body kinematics after an evaluation: earth frame R, r; body-frame v, w, A */
+  double *R, *r, *v, *w, *A;
+  an_status status;
+  int nstep;
+  void *work;
+} an_chain_data;
+
+/* The chain of n joints cut from the body of cfg (profile, fluid, gait). */
+an_chain *an_chain_create(const an_config *cfg, int n, an_joint_kind joint, char *err,
+                          size_t errlen);
+void an_chain_free(an_chain *ch);
+an_chain_data *an_chain_data_create(const an_chain *ch);
+void an_chain_data_free(an_chain_data *cd);
+/* Time 0, the initial head state of the configuration, the joints on the gait. */
+void an_chain_reset(const an_chain *ch, an_chain_data *cd);
+/* Joint positions, velocities, accelerations of the gait at t (n x 4, n x 3, n x 3). */
+void an_chain_gait_joints(const an_chain *ch, an_chain_data *cd, double t, double *q,
+                          double *nu, double *nud);
+/* Inverse dynamics at the current head state and cd->q, nu, nud: head
+ * acceleration and joint torques (composite inertias). */
+an_status an_chain_inverse(const an_chain *ch, an_chain_data *cd);
+/* Direct dynamics at the current state and torques tau (n x 3): head and
+ * joint accelerations (articulated bodies). */
+an_status an_chain_direct(const an_chain *ch, an_chain_data *cd, const double *tau);
+/* One RK4 step of size dt in cd->mode; after it the state's accelerations,
+ * torques and wrenches are those of the new state. */
+an_status an_chain_step(const an_chain *ch, an_chain_data *cd, double dt);
+/* A PD law for ch driving cd (the data whose mode is AN_CHAIN_TORQUE), no
+ * joint passive; NULL when out of memory. */
+an_chain_pd *an_chain_pd_create(const an_chain *ch, const an_chain_data *cd, double kp, double kd,
+                                int feedforward);
+void an_chain_pd_free(an_chain_pd *pd);
+/* Rigid-body properties of body j (0 the head), fluid excluded: mass, centre
+ * of mass and the inertia diagonal about it (body frame, origin at the
+ * proximal end). */
+void an_chain_body(const an_chain *ch, int j, double *mass, double com[3], double inertia[3]);
+/* Linear and angular momentum (about O) of the bodies, fluid excluded, earth
+ * frame, at the kinematics of the last evaluation. */
+void an_chain_momentum(const an_chain *ch, const an_chain_data *cd, double P[3], double H[3]);
+/* `anguilla run` of a discrete body: the chain of cfg (body.vertebrae, body.joint)
+ * on its gait (body.control gait) or under the PD law tracking it (pd: direct
+ * dynamics, body.pd_gains, feedforward, passive, stiffness, damping), files
+ * head.csv, torque.csv, joints.csv, fields.csv, body.csv, config.yaml,
+ * summary.json in dir (src/chain_run.c).  0 done, 1 numerical failure, 2 bad input or I/O
+ * (message in err). */
+int an_chain_run_files(const an_config *cfg, const char *dir, int quiet, char *err,
+                       size_t errlen);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,148 @@
+/* anguilla: the configuration and its files (part of the anguilla.h umbrella). */
+#ifndef ANGUILLA_CONFIG_H
+#define ANGUILLA_CONFIG_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#define AN_VERSION "0.1.0"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ------------------------------------------------------------------ config */
+
+typedef enum {
+  AN_PROFILE_PAPER2006 = 0, /* the prototype of section IX.A (docs/model.md) */
+  AN_PROFILE_TABLE = 1,     /* rows X, b, c interpolated */
+  AN_PROFILE_ELLIPSOID = 2  /* semi-axes L/2, semi_axes[0], semi_axes[1] (a check case) */
+} an_profile_kind;
+typedef enum { AN_FLUID_VACUUM = 0, AN_FLUID_MORISON = 1 } an_fluid_kind;
+typedef enum {
+  AN_GAIT_PROPULSION = 0, /* eqs. 67-69 */
+  AN_GAIT_TURNING = 1,    /* section IX.C: K3 offset through h_o */
+  AN_GAIT_SUBMERGENCE = 2,/* section IX.D: K2 by quintic P over t1..t6 */
+  AN_GAIT_SPIRAL = 3,     /* section IX.D: K2 = K2off h_o, K3 = h_o(alpha h1 + K3off) */
+  AN_GAIT_TABLE = 4,      /* K on a grid of (X, t) from a CSV file, splines */
+  AN_GAIT_WAVE = 5,       /* a travelling wave per component (an_wave) */
+  AN_GAIT_USER = 6        /* a C callback, an_curvature_fn */
+} an_gait_kind;
+typedef enum { AN_INT_RK4 = 0, AN_INT_DOPRI5 = 1 } an_integrator_kind;
+
+/* A user curvature-twist law: K_d, its first and second time derivatives at
+ * (X, t), in the section frame (K1 twist, K2 and K3 bendings), eq. 46. */
+typedef void (*an_curvature_fn)(double X, double t, void *user, double K[3],
+                                double Kdot[3], double Kddot[3]);
+
+#define AN_MAX_LIST 256 /* snapshots, probes */
+#define AN_MAX_ENV 8    /* coefficients of a wave envelope */
+#define AN_PATH 1024    /* longest file name kept in a configuration */
+
+/* One component of the general travelling wave (gait type wave):
+ * K = h_o(t) (env(X) sin(2 pi (X/wavelength - t/period) + phase) + offset)
+ *     + the quintic schedule P over times[0..5] with plateau schedule_value,
+ * env(X) = sum_k env[k] X^k, h_o the start ramp of eq. 68 over [t_start, t_ramp]. */
+typedef struct {
+  int nenv;
+  double env[AN_MAX_ENV];
+  double wavelength, period, phase, offset, t_start, t_ramp;
+  double schedule[6], schedule_value;
+} an_wave;
+
+typedef struct an_config {
+  struct {
+    an_profile_kind profile;
+    double length;  /* L [m] */
+    double density; /* rho [kg/m^3] */
+    int ntable;     /* rows of table (AN_PROFILE_TABLE) */
+    double *table;  /* ntable x 3: X, b, c (semi-axes along t2, t3) [m]; owned */
+    double semi_axes[2]; /* ellipsoid: largest b and c [m] */
+    int discretization;  /* 0 continuous, 1 discrete: the chain of anguilla_chain.h */
+    int vertebrae;       /* discrete: joints (vertebrae after the head) (12) */
+    int joint;           /* discrete: an_joint_kind, 0 spherical, 1 universal, 2 revolute */
+    int control;         /* discrete: 0 gait (joints prescribed), 1 pd (direct dynamics) */
+    double pd_gains[2];  /* pd: kp [N m/rad], kd [N m s/rad] */
+    int feedforward;     /* pd: add the inverse-dynamics torque of the gait */
+    int npassive;        /* pd: passive joints (1-based indices in passive) */
+    double passive[AN_MAX_LIST];
+    double stiffness, damping; /* passive joints: tau = -k theta - c nu [N m/rad, N m s/rad] */
+  } body;
+  struct {
+    an_fluid_kind model;
+    double density;         /* rho_f [kg/m^3] */
+    double C[7];            /* C1..C7 of section IX.A */
+    double head_drag;       /* C_d,head [kg/m], eq. 16 */
+    double head_added_mass; /* C_m,head [kg], eq. 16 */
+    double current[3];      /* steady uniform current of the water [m/s], earth frame */
+  } fluid;
+  struct {
+    an_gait_kind type;
+    double alpha[3];    /* alpha(X) = a1 X^2 + a2 X + a3 [1/m] */
+    double wavelength;  /* lambda [m] */
+    double period;      /* T [s] */
+    double t_start;     /* t_i of eq. 68 [s] */
+    double t_ramp;      /* t_f of eq. 68 [s] */
+    double k1_offset;   /* twist brought in through h_o [1/m] */
+    double k1_amplitude;/* twist travelling wave amplitude [1/m] */
+    double k2_offset;   /* K2off [1/m] */
+    double k3_offset;   /* K3off [1/m] */
+    double times[6];    /* submergence t1..t6 [s] */
+    an_wave wave[3];    /* AN_GAIT_WAVE: K1, K2, K3 */
+    char file[AN_PATH]; /* AN_GAIT_TABLE: CSV with columns X, t, K1, K2, K3 */
+    int periodic;       /* AN_GAIT_TABLE: periodic in t (last time repeats the first) */
+    int ntx, ntt;       /* AN_GAIT_TABLE: grid sizes, read from file */
+    double *tab;        /* AN_GAIT_TABLE: X (ntx), t (ntt), K[c][t][X] (3 ntx ntt); owned */
+    an_curvature_fn user_fn; /* AN_GAIT_USER */
+    void *user_data;
+  } gait;
+  struct {
+    double position[3];        /* r_o [m], earth frame */
+    double orientation[4];     /* q_o = [w, x, y, z], head frame to earth */
+    double velocity[3];        /* v_o [m/s], earth frame */
+    double angular_velocity[3];/* omega_o [rad/s], earth frame */
+  } initial;
+  struct {
+    int nodes;       /* nodes along X, >= 2 */
+    double dt;       /* time step (initial step for dopri5) [s] */
+    double t_end;    /* [s] */
+    an_integrator_kind integrator;
+    double rtol, atol; /* dopri5 error control */
+    double closure_bound; /* largest |n(L)|/max|n|, |M(L)|/max|M| at a sample; 0: off */
+  } numerics;
+  struct {
+    double every;    /* sampling of the time series [s] */
+    int nsnapshots;  /* -1: automatic (an_config_resolve) */
+    double snapshots[AN_MAX_LIST]; /* times of the fields [s] */
+    int nprobes;     /* -1: automatic, [L/2] */
+    double probes[AN_MAX_LIST];    /* abscissas of the torque series [m] */
+  } output;
+} an_config;
+
+/* Fill cfg with the paper's defaults (spiral gait, section IX); table = NULL. */
+void an_config_default(an_config *cfg);
+/* Apply the per-gait-type defaults (offsets, times) for cfg->gait.type. */
+void an_config_gait_defaults(an_config *cfg);
+/* Release what cfg owns (the tables). */
+void an_config_free(an_config *cfg);
+/* Deep copy src into dst (dst's previous content is not freed). */
+int an_config_copy(an_config *dst, const an_config *src);
+
+
+/* ------------------------------------------------------------ config files */
+
+/* Load a YAML configuration: defaults first (an_config_default), then the
+ * file, then the overrides sets[0..nset-1], each "dotted.key=VALUE" with VALUE
+ * read as YAML.  Every key is checked (type, range, unknown names).  Returns 0,
+ * or -1 with one line "FILE:LINE:COLUMN: KEY: what is wrong" in err. */
+int an_config_load(an_config *cfg, const char *path, int nset,
+                   char *const *sets, char *err, size_t errlen);
+/* Write the fully resolved configuration as YAML (loadable again). */
+int an_config_write_yaml(const an_config *cfg, FILE *f);
+/* Fill what is automatic: probes [L/2] and snapshots if none were given. */
+void an_config_resolve(an_config *cfg);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,127 @@
+/* anguilla: the model, the data and the algorithms over them (part of the anguilla.h umbrella). */
+#ifndef ANGUILLA_MODEL_H
+#define ANGUILLA_MODEL_H
+
+#include "anguilla/config.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ------------------------------------------------------------------- model */
+
+/* Point layout along X: point 2i is node i, point 2i+1 the midpoint of the
+ * interval [node i, node i+1] (midpoint in the mesh coordinate xi). */
+typedef struct an_model {
+  an_config cfg;   /* the resolved configuration (deep copy) */
+  int nnode;       /* N */
+  int npoint;      /* 2N - 1 */
+  double L;        /* body length */
+  double mass;     /* integral of rho A */
+  /* mesh (section "Numerics" of docs/model.md) */
+  double *X;       /* npoint abscissas */
+  double *hs;      /* 3 (N-1): Simpson step of each interval at node i, mid, node i+1 */
+  double *W;       /* npoint: weights of the integral over [0, L] */
+  /* section geometry and inertia, eq. 6, per point */
+  double *b, *c;   /* semi-axes along t2 (small) and t3 (great) */
+  double *rhoA, *rhoJ; /* rhoJ: npoint x 3 */
+  /* fluid coefficients, section IX.A, per point */
+  double *Cld;     /* npoint x 3: C_ld1, C_ld2, C_ld3 */
+  double *Clm;     /* npoint x 2: C_lm2, C_lm3 */
+  double *Cad1, *Cam1;
+  double Cd_head, Cm_head;
+  int fluid_on;
+  double *pc;      /* private: the per-point constants again, SoA (engine.h AN_C_*) */
+  /* gait tables that depend on X alone */
+  double *alphaX;  /* alpha(X) */
+  double *sinX, *cosX; /* sin, cos of 2 pi X / lambda */
+  double *wavepc;  /* private: wave envelope, sin, cos of its phase (9 x npoint) */
+  void *gtab;      /* private: the splines of a table gait (gaittable.c) */
+  int nbreak;      /* gait time breakpoints (steps land on them) */
+  double tbreak[16];
+  /* periodic regime of the law: K_d(., t + T) = K_d(., t) for t >= t_periodic;
+   * the shapes at the nslot phases t_periodic + k dt/2 are then computed once */
+  double t_periodic, tslot;
+  int nslot;       /* 0: not periodic, or not on a grid of RK4 steps */
+} an_model;
+
+/* Build the model from a configuration; NULL on error with a message in err. */
+an_model *an_model_create(const an_config *cfg, char *err, size_t errlen);
+void an_model_free(an_model *m);
+
+/* -------------------------------------------------------------------- data */
+
+/* Status of the last step. */
+typedef enum {
+  AN_OK = 0,
+  AN_ERR_NAN = 1,       /* a NaN or Inf in the state */
+  AN_ERR_SINGULAR = 2,  /* head inertia not positive definite, eq. 61 */
+  AN_ERR_STEP = 3       /* adaptive step size underflow */
+} an_status;
+
+typedef struct an_data {
+  double t;
+  /* head state, earth frame */
+  double r_o[3], q_o[4], v_o[3], w_o[3];
+  /* head acceleration at the current state (eq. 61), earth frame */
+  double a_o[3], dw_o[3];
+  /* fields at the nodes after an_fields: earth frame unless said */
+  double *r;       /* N x 3 positions */
+  double *q;       /* N x 4 section quaternions (section to earth) */
+  double *rdot;    /* N x 3 */
+  double *omega;   /* N x 3 */
+  double *rddot;   /* N x 3 */
+  double *omegadot;/* N x 3 */
+  double *n;       /* N x 3 internal force, section frame (eq. 63) */
+  double *M;       /* N x 3 control torque, section frame (eq. 64) */
+  double *dn;      /* N x 3 d n / dX in the section frame (for interpolation) */
+  double *dM;      /* N x 3 d M / dX in the section frame */
+  double closure_force, closure_torque; /* |n(L)|/max|n|, |M(L)|/max|M| */
+  double power;     /* mechanical power of the control torques, int M . Kdot_d dX [W] */
+  an_status status;
+  int nstep;        /* steps taken */
+  int nfirst;       /* first space loops (head accelerations) evaluated */
+  int nshape;       /* body shapes computed */
+  double dt_last;   /* last step size */
+  /* private workspace */
+  void *work;
+} an_data;
+
+an_data *an_data_create(const an_model *m);
+void an_data_free(an_data *d);
+/* Set time 0 and the initial head state of the configuration. */
+void an_reset(const an_model *m, an_data *d);
+
+/* -------------------------------------------------------------- algorithms */
+
+/* First space loop and eq. 61: the head acceleration at the current state. */
+an_status an_head_acceleration(const an_model *m, an_data *d);
+/* The 6x6 inertia of the body with its added mass at the head, head frame,
+ * at the current time (eqs. 54, 57), row-major: [rddot_o; omegadot_o] -> wrench. */
+void an_inertia(const an_model *m, an_data *d, double II[36]);
+/* Both space loops: all the fields along the body at the current state,
+ * n and M (eqs. 62-64), and the tail residuals. */
+an_status an_fields(const an_model *m, an_data *d);
+/* One time step of the head dynamics (RK4 of size dt, or one accepted dopri5
+ * step), never stepping over t_stop nor a gait breakpoint. */
+an_status an_step(const an_model *m, an_data *d, double t_stop);
+/* Advance to time t_target exactly (several steps). */
+an_status an_advance(const an_model *m, an_data *d, double t_target);
+/* Linear and angular momentum (about O) of the body, fluid excluded, earth frame. */
+void an_momentum(const an_model *m, an_data *d, double P[3], double H[3]);
+/* The curvature law at (X, t): K_d, Kdot_d, Kddot_d (section frame). */
+void an_curvature(const an_model *m, double X, double t, double K[3],
+                  double Kdot[3], double Kddot[3]);
+/* Resultant water force (earth frame) on the rigid straight body held in a
+ * steady flow of speed v at angle of attack alpha [rad] (section IV, Fig. 2):
+ * F = -C_d v^2 E1 - C_l v^2 E3; nose: include the head drag of eq. 16. */
+void an_steady_force(const an_model *m, double v, double alpha, int nose, double F[3]);
+/* n and M (section frame) at abscissa X, after an_fields: cubic Hermite
+ * interpolation on the node values and X-derivatives (4th order). */
+void an_probe(const an_model *m, const an_data *d, double X, double n[3],
+              double M[3]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
