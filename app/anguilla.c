@@ -9,7 +9,6 @@
 #include <unistd.h>
 
 #include "anguilla.h"
-#include "anguilla_chain.h"
 #include "coefficients.h"
 #include "plot.h"
 
@@ -52,53 +51,61 @@ static double now(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* A progress bar on stderr (drawn only when stderr is a terminal). */
+/* The progress of a run on stderr: a bar redrawn on wall time (a terminal
+ * only), and one line with an estimate when the run will take over a minute. */
 typedef struct {
-  int on;      /* draw at all */
-  double last; /* wall time of the last draw (or of the start) */
-  int len;     /* characters of the line drawn, 0 when none is shown */
-} progress_bar;
+  int bar;        /* draw the bar (stderr is a terminal and not --quiet) */
+  int quiet;
+  double start;   /* wall time of the start */
+  double last;    /* of the last draw */
+  int len;        /* characters of the line drawn, 0 when none is shown */
+  int estimated;  /* the estimate was printed */
+} progress_state;
 
-/* Redraw the bar for simulated time t of t_end, at most 10 times a second. */
-static void progress_draw(progress_bar *b, double t, double t_end) {
+/* "3.2 h", "4.5 min", "12 s" for a duration. */
+static void duration(double s, char *buf, size_t n) {
+  if (s >= 86400) snprintf(buf, n, "%.3g days", s / 86400);
+  else if (s >= 3600) snprintf(buf, n, "%.3g h", s / 3600);
+  else if (s >= 60) snprintf(buf, n, "%.3g min", s / 60);
+  else snprintf(buf, n, "%.3g s", s);
+}
+
+/* Progress callback of an_run: at most 10 redraws a second. */
+static void progress(void *user, double t, double t_end) {
+  progress_state *b = user;
   double w = now();
-  if (!b->on || w - b->last < 0.1) return;
+  if (w - b->last < 0.1) return;
   b->last = w;
-  double f = t_end > 0 ? t / t_end : 1;
+  double f = t_end > 0 ? t / t_end : 1, el = w - b->start;
   if (f > 1) f = 1;
+  double left = f > 0 ? el * (1 - f) / f : INFINITY;
+  char eta[32];
+  duration(left, eta, sizeof eta);
+  if (!b->estimated && !b->quiet && el >= 2 && el + left > 60) {
+    char tot[32];
+    duration(el + left, tot, sizeof tot);
+    if (b->len > 0) fprintf(stderr, "\r%*s\r", b->len, "");
+    b->len = 0;
+    fprintf(stderr, "anguilla: this run will take about %s (t = %.4g of %.4g s after %.3g s)\n",
+            tot, t, t_end, el);
+    b->estimated = 1;
+  }
+  if (!b->bar) return;
   char bar[31];
   for (int i = 0; i < 30; i++) bar[i] = i < (int)(30 * f) ? '#' : '.';
   bar[30] = 0;
-  int n = fprintf(stderr, "\r  [%s] %3.0f%%  t = %.4g / %.4g s", bar, 100 * f, t, t_end);
+  int n = fprintf(stderr, "\r  [%s] %3.0f%%  t = %.4g / %.4g s  %s left", bar, 100 * f, t,
+                  t_end, eta);
   if (n > 0 && n - 1 < b->len) fprintf(stderr, "%*s", b->len - (n - 1), "");
   if (n > 1 && n - 1 > b->len) b->len = n - 1;
   fflush(stderr);
 }
 
 /* Erase the bar's line if one is shown. */
-static void progress_clear(progress_bar *b) {
+static void progress_clear(progress_state *b) {
   if (b->len > 0) fprintf(stderr, "\r%*s\r", b->len, "");
   fflush(stderr);
   b->len = 0;
-}
-
-/* The next event time after t: a sample k*every, a snapshot, or t_end.
- * *sample and *snap tell which kinds fall on it. */
-static double next_event(const an_config *c, double t, int first, int *sample, int *snap) {
-  double every = c->output.every, T = c->numerics.t_end, tol = 1e-9 * every;
-  double k = first ? 0 : floor(t / every + 1e-6) + 1;
-  double ts = k * every;
-  if (ts > T - tol) ts = T;
-  double te = ts;
-  for (int i = 0; i < c->output.nsnapshots; i++) {
-    double s = c->output.snapshots[i];
-    if ((first ? s >= t - tol : s > t + tol) && s < te - tol) te = s;
-  }
-  *sample = fabs(te - ts) <= tol;
-  *snap = 0;
-  for (int i = 0; i < c->output.nsnapshots; i++)
-    if (fabs(c->output.snapshots[i] - te) <= tol) *snap = 1;
-  return te;
 }
 
 /* The signal that asked the run to stop (SIGINT, SIGTERM), 0 while none came. */
@@ -119,23 +126,33 @@ static void catch_stop_signals(void) {
   sigaction(SIGTERM, &sa, NULL);
 }
 
-/* an_advance to te step by step, stopping early once a stop signal came. */
-static an_status advance(const an_model *m, an_data *d, double te) {
-  an_status st = AN_OK;
-  while (!st && d->t < te && !stop_signal) st = an_step(m, d, te);
-  return st;
+/* A real-time factor: "2009 x", "0.031 x". */
+static void rt_factor(double f, char *buf, size_t n) {
+  if (f >= 100) snprintf(buf, n, "%.0f x", f);
+  else snprintf(buf, n, "%.3g x", f);
 }
 
-/* Whether a tail residual of the current sample exceeds numerics.closure_bound
- * (0: off); if so, the status saying which, how much and when, into why. */
-static int closure_exceeded(const an_config *c, const an_data *d, char *why, size_t n) {
-  double bound = c->numerics.closure_bound;
-  int torque = d->closure_torque > bound;
-  if (!(bound > 0) || (!torque && !(d->closure_force > bound))) return 0;
-  snprintf(why, n, "failed: tail closure %s = %.3g above numerics.closure_bound = %.3g"
-           " at t = %.9g s", torque ? "|M(L)|/max|M|" : "|n(L)|/max|n|",
-           torque ? d->closure_torque : d->closure_force, bound, d->t);
-  return 1;
+/* The end-of-run report on stdout. */
+static void print_report(const char *cfg_path, const char *outdir, const an_run_summary *s) {
+  char rt[32];
+  rt_factor(s->real_time_factor, rt, sizeof rt);
+  printf("anguilla: %s -> %s/\n", cfg_path, outdir);
+  printf("  simulated        %.6g s in %.3g s wall (%s real time), %d steps\n", s->t,
+         s->wall_seconds, rt, s->steps);
+  if (s->discrete)
+    printf("  body             discrete, %d %s joints, control %s, %.6g kg\n", s->nodes,
+           s->joint, s->control, s->mass);
+  else
+    printf("  mass             %.6g kg, %d nodes\n", s->mass, s->nodes);
+  printf("  final position   (%.6g, %.6g, %.6g) m\n", s->final_position[0],
+         s->final_position[1], s->final_position[2]);
+  const double *mv = s->mean_velocity;
+  printf("  mean velocity    (%.4g, %.4g, %.4g) m/s over the last period, %.4g m/s\n", mv[0],
+         mv[1], mv[2], s->mean_speed);
+  if (!s->discrete)
+    printf("  tail closure     |n(L)|/max|n| = %.2e, |M(L)|/max|M| = %.2e\n", s->closure_force,
+           s->closure_torque);
+  an_metrics_print(&s->metrics, stdout);
 }
 
 /* `anguilla run`. */
@@ -195,83 +212,39 @@ static int cmd_run(int argc, char **argv) {
   }
   free(sets);
   an_config_resolve(&cfg);
-  if (cfg.body.discretization) { /* the chain of vertebrae (src/chain_run.c, issue 4) */
-    if (plot) {
-      fprintf(stderr, "anguilla run: --plot: not available for body.discretization: discrete\n");
-      an_config_free(&cfg);
-      return 2;
-    }
-    int rc = an_chain_run_files(&cfg, outdir, quiet, err, sizeof err);
-    if (rc == 2) fprintf(stderr, "%s: %s\n", cfg_path, err);
+  if (plot && cfg.body.discretization) {
+    fprintf(stderr, "anguilla run: --plot: not available for body.discretization: discrete\n");
     an_config_free(&cfg);
-    return rc;
+    return 2;
   }
-  an_model *m = an_model_create(&cfg, err, sizeof err);
+  an_sink *sink = an_sink_files(outdir, err, sizeof err);
+  if (!sink) {
+    fprintf(stderr, "anguilla: %s\n", err);
+    an_config_free(&cfg);
+    return 2;
+  }
+  catch_stop_signals();
+  progress_state bar = {!quiet && isatty(2), quiet, now(), now(), 0, 0};
+  an_run_options opt = {&stop_signal, progress, &bar};
+  an_run_summary sum;
+  int rc = an_run(&cfg, sink, &opt, &sum, err, sizeof err);
+  progress_clear(&bar);
+  an_sink_free(sink);
   an_config_free(&cfg);
-  if (!m) {
+  if (rc == 2) { /* could not start: nothing written */
     fprintf(stderr, "%s: %s\n", cfg_path, err);
     return 2;
   }
-  an_data *d = an_data_create(m);
-  catch_stop_signals();
-  an_output *o = d ? an_output_open(m, outdir, err, sizeof err) : NULL;
-  if (!o) {
-    fprintf(stderr, "anguilla: %s\n", d ? err : "out of memory");
-    an_data_free(d);
-    an_model_free(m);
-    return 2;
-  }
-  const an_config *c = &m->cfg;
-  double t0 = now();
-  progress_bar bar = {!quiet && isatty(2), t0, 0};
-  an_status st = AN_OK;
-  int sample, snap, io = 0, early = 0; /* early: closure bound or stop signal */
-  char status[256] = "ok";
-  double te = next_event(c, 0, 1, &sample, &snap);
-  for (;;) {
-    st = advance(m, d, te);
-    if (!st && d->t < te) { /* stopped short by a signal */
-      snprintf(status, sizeof status, "interrupted by %s at t = %.9g s",
-               stop_signal == SIGINT ? "SIGINT" : "SIGTERM", d->t);
-      early = 1;
-      break;
-    }
-    if (!st) st = an_fields(m, d);
-    if (st) break;
-    if ((early = closure_exceeded(c, d, status, sizeof status))) break;
-    if (an_output_sample(o, m, d, sample, snap)) { io = 1; break; }
-    progress_draw(&bar, d->t, c->numerics.t_end);
-    if (d->t >= c->numerics.t_end) break;
-    te = next_event(c, d->t, 0, &sample, &snap);
-  }
-  double wall = now() - t0;
-  progress_clear(&bar);
-  if (st) snprintf(status, sizeof status, "failed: %s at t = %.9g s", an_status_text(st), d->t);
-  if (st || early)
-    fprintf(stderr, "anguilla: %s: %s (files kept up to the last output)\n", cfg_path, status);
-  double cf, cm, mv[3];
-  an_output_metrics(o, m, &cf, &cm, mv);
-  an_metrics_result mr;
-  an_metrics_finish(an_output_swim_metrics(o), &mr);
-  if (an_output_close(o, m, d, status, wall, err, sizeof err)) {
-    fprintf(stderr, "anguilla: %s\n", err);
-    io = 1;
-  }
-  if (!quiet && !st && !io && !early) {
-    printf("anguilla: %s -> %s/\n", cfg_path, outdir);
-    printf("  simulated        %.6g s in %.3g s wall (%.0f x real time), %d steps\n", d->t,
-           wall, wall > 0 ? d->t / wall : 0.0, d->nstep);
-    printf("  mass             %.6g kg, %d nodes\n", m->mass, m->nnode);
-    printf("  final position   (%.6g, %.6g, %.6g) m\n", d->r_o[0], d->r_o[1], d->r_o[2]);
-    printf("  mean velocity    (%.4g, %.4g, %.4g) m/s over the last period, %.4g m/s\n", mv[0],
-           mv[1], mv[2], sqrt(mv[0] * mv[0] + mv[1] * mv[1] + mv[2] * mv[2]));
-    printf("  tail closure     |n(L)|/max|n| = %.2e, |M(L)|/max|M| = %.2e\n", cf, cm);
-    an_metrics_print(&mr, stdout);
-  }
-  an_data_free(d);
-  an_model_free(m);
-  int rc = io || st || early ? 1 : 0;
-  if (plot && !io && !stop_signal) { /* the figures of what was written */
+  for (int i = 0; i < sum.nwarnings; i++)
+    fprintf(stderr, "anguilla: %s: warning: %s\n", cfg_path, sum.warnings[i]);
+  if (sum.outcome == AN_RUN_IO)
+    fprintf(stderr, "anguilla: %s: %s\n", cfg_path, sum.status);
+  else if (sum.outcome != AN_RUN_OK)
+    fprintf(stderr, "anguilla: %s: %s (files kept up to the last output)\n", cfg_path,
+            sum.status);
+  if (!quiet && sum.outcome == AN_RUN_OK) print_report(cfg_path, outdir, &sum);
+  an_run_summary_free(&sum);
+  if (plot && sum.outcome != AN_RUN_IO && !stop_signal) { /* the figures of what was written */
     int prc = plot_run_dir(outdir, NULL, quiet);
     if (!rc) rc = prc;
   }

@@ -17,6 +17,7 @@
 #include "anguilla/config.h"  /* an_config, its files */
 #include "anguilla/model.h"   /* an_model, an_data, the algorithms */
 #include "anguilla/metrics.h" /* swimming metrics */
+#include "anguilla/run.h"     /* the run loop and its sinks */
 #include "anguilla/output.h"  /* run files */
 #include "anguilla/chain.h"   /* the vertebra chain */
 

@@ -6,6 +6,17 @@
 
 #include "testutil.h"
 
+/* an_run of cfg into the run files of dir: its exit status (0, 1, 2). */
+static int run_files(const an_config *cfg, const char *dir, char *err, size_t n) {
+  an_sink *k = an_sink_files(dir, err, n);
+  if (!k) return 2;
+  an_run_summary sum;
+  int rc = an_run(cfg, k, NULL, &sum, err, n);
+  if (rc != 2) an_run_summary_free(&sum);
+  an_sink_free(k);
+  return rc;
+}
+
 #include "anguilla_chain.h"
 
 static const char *joint_name[3] = {"spherical", "universal", "revolute"};
@@ -326,7 +337,7 @@ static void test_chain_run_files(void **state) {
   an_config_resolve(&c);
   char dir[] = "/tmp/anguilla_chain_XXXXXX", err[256], path[300], line[512];
   assert_non_null(mkdtemp(dir));
-  assert_int_equal(an_chain_run_files(&c, dir, 1, err, sizeof err), 0);
+  assert_int_equal(run_files(&c, dir, err, sizeof err), 0);
   snprintf(path, sizeof path, "%s/torque.csv", dir);
   FILE *f = fopen(path, "r");
   assert_non_null(f);
@@ -493,7 +504,7 @@ static void remove_run(const char *dir) {
 }
 
 /* 5b. All joints passive (stiffness, damping) in vacuum through the CLI keys
- *     (an_config_load of YAML, an_chain_run_files): the P and H of head.csv
+ *     (an_config_load of YAML, an_run into files): the P and H of head.csv
  *     are conserved to the RK4 error. */
 static void test_chain_pd_passive_keys(void **state) {
   (void)state;
@@ -511,7 +522,7 @@ static void test_chain_pd_passive_keys(void **state) {
   assert_int_equal(c.body.control, 1);
   assert_int_equal(c.body.npassive, 8);
   assert_non_null(mkdtemp(dir));
-  assert_int_equal(an_chain_run_files(&c, dir, 1, err, sizeof err), 0);
+  assert_int_equal(run_files(&c, dir, err, sizeof err), 0);
   char *head = slurp(dir, "head.csv"), *line = strchr(head, '\n') + 1;
   double P0[3], H0[3], dP = 0, dH = 0, bend = 0;
   int rows = 0;
@@ -600,14 +611,14 @@ static void test_chain_pd_round_trip(void **state) {
   assert_int_equal(load_yaml(yaml, 0, NULL, &c, err, sizeof err), 0);
   assert_non_null(mkdtemp(d1));
   assert_non_null(mkdtemp(d2));
-  assert_int_equal(an_chain_run_files(&c, d1, 1, err, sizeof err), 0);
+  assert_int_equal(run_files(&c, d1, err, sizeof err), 0);
   snprintf(path, sizeof path, "%s/config.yaml", d1);
   if (an_config_load(&c2, path, 0, NULL, err, sizeof err)) fail_msg("%s", err);
   an_config_resolve(&c2);
   assert_int_equal(c2.body.control, 1);
   assert_int_equal(c2.body.feedforward, 0);
   assert_int_equal(c2.body.npassive, 1);
-  assert_int_equal(an_chain_run_files(&c2, d2, 1, err, sizeof err), 0);
+  assert_int_equal(run_files(&c2, d2, err, sizeof err), 0);
   const char *same[3] = {"head.csv", "joints.csv", "body.csv"};
   for (int i = 0; i < 3; i++) {
     char *a = slurp(d1, same[i]), *b = slurp(d2, same[i]);

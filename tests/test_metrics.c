@@ -319,7 +319,7 @@ static void test_power_torque_sums(void **state) {
 }
 
 /* 5. Edge cases: no sample, one sample, a run shorter than a period (the
- *    window is the whole run), more samples than the capacity. */
+ *    window is the whole run), more samples than first allocated. */
 static void test_edges(void **state) {
   (void)state;
   an_config c = tu_paper(AN_GAIT_PROPULSION);
@@ -347,7 +347,7 @@ static void test_edges(void **state) {
   assert_true(r.heading_change == 0 && isnan(r.heading_rate) && isnan(r.turning_radius));
   assert_true(r.speed > 0 && isfinite(r.energy));
 
-  /* capacity: sized for t_end = 0.5 at 0.02 (28 rows); 100 samples fed */
+  /* the history grows past t_end / every: 100 samples of a run of 0.5 s */
   m = tu_model(&c);
   d = an_data_create(m);
   a = an_metrics_create(m);
@@ -358,14 +358,47 @@ static void test_edges(void **state) {
   }
   an_metrics_finish(a, &r);
   assert_int_equal(r.nsample, 100);
-  assert_true(r.t_last < 0.6 && r.M_peak_t[2] > 0.6); /* the peak came later */
+  assert_true(r.t_last == 0.02 * 99);
   an_metrics_free(a);
   an_data_free(d);
   an_model_free(m);
 }
 
+/* 5b. A history longer than AN_METRICS_MAX_ROWS keeps one sample in 2^k and
+ *     the metrics stay exact where the law is: a head at constant velocity
+ *     (speed, direction, drift exact), a constant power (mean and energy
+ *     exact for the trapezoid on any subset), a torque peak at one sample
+ *     seen even when its row is dropped, and the last sample kept. */
+static void test_history_decimation(void **state) {
+  (void)state;
+  const int n = 3 * AN_METRICS_MAX_ROWS + 17;
+  const double dt = 0.01, v = 0.25, T = 1, P = 2;
+  an_metrics *a = an_metrics_create_for(T, 0, 1, 10);
+  assert_non_null(a);
+  double X[2] = {0, 1}, M[6] = {0};
+  for (int i = 0; i < n; i++) {
+    double t = dt * i;
+    M[2] = i == 12345 ? 7.5 : 1; /* one spike */
+    an_metrics_point p = {t, {-v * t, 0, 0}, {-v, 0, 0}, {1, 0, 0, 0}, P, 2, 1, X, M, 0, 0};
+    an_metrics_add(a, &p);
+  }
+  an_metrics_result r;
+  an_metrics_finish(a, &r);
+  an_metrics_free(a);
+  double t_last = dt * (n - 1);
+  assert_int_equal(r.nsample, n);
+  assert_true(r.t_last == t_last && r.t_first == 0);
+  assert_true(fabs(r.speed - v) < 1e-12 && fabs(r.forward[0] + 1) < 1e-12);
+  assert_true(fabs(r.energy - P * t_last) < 1e-9 * P * t_last);
+  assert_true(fabs(r.power_mean - P) < 1e-12);
+  assert_true(r.M_peak[2] == 7.5 && fabs(r.M_peak_t[2] - dt * 12345) < 1e-12);
+  assert_true(fabs(r.mean_velocity[0] + v) < 1e-12);
+}
+
 /* 6. summary.json holds the "metrics" object (null where undefined) through
- *    an_output, and the printed table has the units. */
+ *    an_run and its files sink, equal to the bit to an accumulator fed at
+ *    every step by hand although the output is sampled every 0.1 s; the
+ *    printed table has the units. */
 static void test_summary_and_table(void **state) {
   (void)state;
   char dir[] = "/tmp/anguilla_metrics_XXXXXX";
@@ -377,18 +410,28 @@ static void test_summary_and_table(void **state) {
   an_config_resolve(&c);
   an_model *m = tu_model(&c);
   an_data *d = an_data_create(m);
-  char err[512];
-  an_output *o = an_output_open(m, dir, err, sizeof err);
-  assert_non_null(o);
-  for (int k = 0; k <= 30; k++) {
-    assert_int_equal(an_advance(m, d, 0.1 * k), AN_OK);
+  an_metrics *a = an_metrics_create(m);
+  for (int k = 0; k <= 150; k++) { /* every step of 0.02 s */
+    assert_int_equal(an_advance(m, d, 0.02 * k), AN_OK);
     assert_int_equal(an_fields(m, d), AN_OK);
-    assert_int_equal(an_output_sample(o, m, d, 1, 0), 0);
+    an_metrics_sample(a, m, d);
   }
   an_metrics_result r;
-  an_metrics_finish(an_output_swim_metrics(o), &r);
-  assert_int_equal(r.nsample, 31);
-  assert_int_equal(an_output_close(o, m, d, "ok", 0.0, err, sizeof err), 0);
+  an_metrics_finish(a, &r);
+  an_metrics_free(a);
+  assert_int_equal(r.nsample, 151);
+  char err[512];
+  an_sink *o = an_sink_files(dir, err, sizeof err);
+  assert_non_null(o);
+  an_run_summary sum;
+  assert_int_equal(an_run(&c, o, NULL, &sum, err, sizeof err), 0);
+  an_sink_free(o);
+  assert_int_equal(sum.metrics.nsample, 151);
+  assert_true(sum.metrics.speed == r.speed);
+  assert_true(sum.metrics.energy_positive == r.energy_positive);
+  assert_true(sum.metrics.M_rms[2] == r.M_rms[2]);
+  an_run_summary_free(&sum);
+  an_config_free(&c);
   char path[256];
   snprintf(path, sizeof path, "%s/summary.json", dir);
   FILE *f = fopen(path, "r");
@@ -450,6 +493,7 @@ int main(void) {
       cmocka_unit_test(test_work_energy_space),
       cmocka_unit_test(test_power_torque_sums),
       cmocka_unit_test(test_edges),
+      cmocka_unit_test(test_history_decimation),
       cmocka_unit_test(test_summary_and_table),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

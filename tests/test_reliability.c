@@ -308,8 +308,8 @@ static void test_interrupt_sigterm(void **state) {
 
 /* ========================================================= closure bound */
 
-/* numerics.closure_bound below the residual of the first moving sample stops
- * the run there: exit 1, one line and a summary status naming the residual,
+/* numerics.closure_bound below the residual of the first step stops the run
+ * there (the bound is checked at every step, not only at the samples): exit 1, one line and a summary status naming the residual,
  * the bound and the time, every file complete up to the last good sample. */
 static void test_closure_bound_stops(void **state) {
   fx *f = *state;
@@ -334,8 +334,9 @@ static void test_closure_bound_stops(void **state) {
   assert_true(fabs(t_fail - json_number(js, "t_end")) < 1e-9);
   free(js);
   csv_info h = csv_check(out, "head.csv");
-  /* the rows kept are those within the bound: t = 0 (no motion yet), not t_fail */
-  assert_true(h.nrows >= 1 && fabs(h.last_t + 0.1 - t_fail) < 1e-9);
+  /* the rows kept are those within the bound: t = 0 (no motion yet); the run
+   * stopped at the first step, t = dt, before the next sample */
+  assert_true(h.nrows == 1 && h.last_t == 0 && fabs(t_fail - 0.02) < 1e-12);
   free(h.col0);
   const char *names[3] = {"fields.csv", "torque.csv", "body.csv"};
   for (int k = 0; k < 3; k++) free(csv_check(out, names[k]).col0);

@@ -122,6 +122,8 @@ an_status an_chain_direct(const an_chain *ch, an_chain_data *cd, const double *t
 /* One RK4 step of size dt in cd->mode; after it the state's accelerations,
  * torques and wrenches are those of the new state. */
 an_status an_chain_step(const an_chain *ch, an_chain_data *cd, double dt);
+/* Copy the state of src (time, head, joints) into dst and evaluate dst there. */
+an_status an_chain_copy_state(const an_chain *ch, an_chain_data *dst, const an_chain_data *src);
 /* A PD law for ch driving cd (the data whose mode is AN_CHAIN_TORQUE), no
  * joint passive; NULL when out of memory. */
 an_chain_pd *an_chain_pd_create(const an_chain *ch, const an_chain_data *cd, double kp, double kd,
@@ -134,14 +136,7 @@ void an_chain_body(const an_chain *ch, int j, double *mass, double com[3], doubl
 /* Linear and angular momentum (about O) of the bodies, fluid excluded, earth
  * frame, at the kinematics of the last evaluation. */
 void an_chain_momentum(const an_chain *ch, const an_chain_data *cd, double P[3], double H[3]);
-/* `anguilla run` of a discrete body: the chain of cfg (body.vertebrae, body.joint)
- * on its gait (body.control gait) or under the PD law tracking it (pd: direct
- * dynamics, body.pd_gains, feedforward, passive, stiffness, damping), files
- * head.csv, torque.csv, joints.csv, fields.csv, body.csv, config.yaml,
- * summary.json in dir (src/chain_run.c).  0 done, 1 numerical failure, 2 bad input or I/O
- * (message in err). */
-int an_chain_run_files(const an_config *cfg, const char *dir, int quiet, char *err,
-                       size_t errlen);
+
 
 #ifdef __cplusplus
 }

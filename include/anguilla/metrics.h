@@ -11,8 +11,8 @@ extern "C" {
 /* -------------------------------------------------------- swimming metrics */
 
 /* Accumulator of the swimming metrics of a run (src/metrics.c, README "The
- * files", docs/model.md "Swimming metrics"): fed once per output sample, after
- * an_fields; its memory is sized at creation from t_end / output.every. */
+ * files", docs/model.md "Swimming metrics"): fed by the run loop at every
+ * time step after an_fields, whatever output.every; its history grows. */
 typedef struct an_metrics an_metrics;
 
 /* The metrics.  NAN where a value is not defined (JSON null).  The window is
@@ -47,12 +47,30 @@ typedef struct an_metrics_result {
   double M_rms[3];         /* sqrt(window mean of (1/L) int M_k^2 dX), trapezoid [N m] */
   double closure_force, closure_force_t;   /* largest |n(L)|/max|n| and when */
   double closure_torque, closure_torque_t; /* largest |M(L)|/max|M| and when */
+  double mean_velocity[3]; /* mean head velocity over the last gait period of the run [m/s] */
 } an_metrics_result;
 
 #define AN_METRICS_MIN_TURN 5.0 /* degrees of heading change for a turning radius */
 
-/* An accumulator for runs of model m; NULL when out of memory. */
+/* One sample of a body for an_metrics_add: the head state, the power, the
+ * torques M (nM x 3) at the abscissas X[0], X[Xstride], ... */
+typedef struct an_metrics_point {
+  double t, r_o[3], v_o[3], q_o[4];
+  double power;
+  int nM, Xstride;
+  const double *X, *M;
+  double closure_force, closure_torque; /* NAN where not defined (discrete) */
+} an_metrics_point;
+
+#define AN_METRICS_MAX_ROWS (1 << 18) /* history rows; past them one sample in 2, 4, ... is kept */
+
+/* An accumulator for runs of model m; NULL when out of memory.  The history
+ * grows with the samples up to AN_METRICS_MAX_ROWS, then keeps one in 2^k. */
 an_metrics *an_metrics_create(const an_model *m);
+/* The same for any body: gait period T, its ramp t_ramp, length L, mass. */
+an_metrics *an_metrics_create_for(double T, double t_ramp, double L, double mass);
+/* Record one sample of any body (continuous or discrete). */
+void an_metrics_add(an_metrics *a, const an_metrics_point *p);
 /* Record the current sample (after an_fields), in increasing time (one at the
  * time of the last replaces it); beyond the capacity they count in the peaks only. */
 void an_metrics_sample(an_metrics *a, const an_model *m, const an_data *d);

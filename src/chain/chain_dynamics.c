@@ -384,3 +384,18 @@ void an_chain_momentum(const an_chain *ch, const an_chain_data *cd, double P[3],
   }
 }
 
+
+/* Copy the state of src (time, head, joints) into dst and evaluate dst there:
+ * afterwards dst is what src is, and its next step starts afresh. */
+an_status an_chain_copy_state(const an_chain *ch, an_chain_data *dst, const an_chain_data *src) {
+  size_t nb = (size_t)ch->n + 1;
+  memcpy(dst->r_o, src->r_o, sizeof dst->r_o);
+  memcpy(dst->q_o, src->q_o, sizeof dst->q_o);
+  memcpy(dst->v_o, src->v_o, sizeof dst->v_o);
+  memcpy(dst->w_o, src->w_o, sizeof dst->w_o);
+  memcpy(dst->q, src->q, 4 * sizeof(double) * nb);
+  memcpy(dst->nu, src->nu, 3 * sizeof(double) * nb);
+  dst->nstep = src->nstep;
+  ((chain_work *)dst->work)->k1_valid = 0;
+  return dst->status = evaluate(ch, dst, src->t, NULL);
+}

@@ -14,6 +14,8 @@ enum { H_T = 0, H_R = 1, H_V = 4, H_P = 7, H_S = 8, H_N = 11 };
 struct an_metrics {
   int cap, n;        /* history rows allocated, stored */
   int nseen;         /* samples seen (stored or not) */
+  int stride;        /* rows kept: one sample in stride (doubles when the history is full) */
+  int prov;          /* the last row is the newest sample, not one of those kept */
   double *h;         /* cap x H_N: t, r_o, v_o, power, (1/L) int M_k^2 dX */
   double T, t_ramp, L, mass;
   double h0[3];      /* horizontal heading at the first sample (unit, or 0) */
@@ -22,20 +24,25 @@ struct an_metrics {
   double cf, cf_t, cm, cm_t;
 };
 
-/* Allocate an accumulator sized for t_end / every samples of model m. */
+/* An empty accumulator for runs of model m (the history grows as needed). */
 an_metrics *an_metrics_create(const an_model *m) {
+  an_metrics *a = an_metrics_create_for(m->cfg.gait.period, m->cfg.gait.t_ramp, m->L, m->mass);
+  return a;
+}
+
+/* An empty accumulator for a body of length L and mass, gait period T, ramp t_ramp. */
+an_metrics *an_metrics_create_for(double T, double t_ramp, double L, double mass) {
   an_metrics *a = calloc(1, sizeof *a);
   if (!a) return NULL;
-  const an_config *c = &m->cfg;
-  double ns = c->output.every > 0 ? c->numerics.t_end / c->output.every : 0;
-  a->cap = (ns < 1e8 ? (int)(ns + 1e-6) : 100000000) + 3;
+  a->cap = 256;
   a->h = malloc(sizeof(double) * H_N * (size_t)a->cap);
   if (!a->h) { free(a); return NULL; }
   for (int k = 0; k < 3; k++) a->M_peak[k] = -1;
-  a->T = c->gait.period;
-  a->t_ramp = c->gait.t_ramp;
-  a->L = m->L;
-  a->mass = m->mass;
+  a->T = T;
+  a->t_ramp = t_ramp;
+  a->L = L;
+  a->mass = mass;
+  a->stride = 1;
   return a;
 }
 
@@ -46,29 +53,64 @@ void an_metrics_free(an_metrics *a) {
   free(a);
 }
 
-/* Record one sample: peaks now, the time series row when it fits. */
+/* Record one sample of the continuous body (after an_fields). */
 void an_metrics_sample(an_metrics *a, const an_model *m, const an_data *d) {
-  const int N = m->nnode;
+  an_metrics_point p = {d->t, {0}, {0}, {0}, d->power, m->nnode, 2, m->X, d->M,
+                        d->closure_force, d->closure_torque};
+  memcpy(p.r_o, d->r_o, sizeof p.r_o);
+  memcpy(p.v_o, d->v_o, sizeof p.v_o);
+  memcpy(p.q_o, d->q_o, sizeof p.q_o);
+  an_metrics_add(a, &p);
+}
+
+/* Room for one more history row: grow, or when the history is at its
+ * largest, keep every other row (and the newest), so that the series then
+ * holds one sample in 2 stride. */
+static int history_room(an_metrics *a) {
+  if (a->n < a->cap) return 1;
+  if (a->cap < AN_METRICS_MAX_ROWS) {
+    size_t cap = (size_t)a->cap * 2;
+    double *h = realloc(a->h, sizeof(double) * H_N * cap);
+    if (h) { a->h = h; a->cap = (int)cap; return 1; }
+  }
+  int nc = a->n - a->prov, j = 0; /* rows kept so far, the newest apart */
+  double tail[H_N];
+  int has_tail = a->prov || (nc - 1) % 2 == 1; /* the newest would be dropped */
+  memcpy(tail, a->h + H_N * (a->n - 1), sizeof tail);
+  for (int i = 0; i < nc; i += 2, j++)
+    if (i != j) memcpy(a->h + H_N * j, a->h + H_N * i, sizeof tail);
+  if (has_tail) memcpy(a->h + H_N * j++, tail, sizeof tail);
+  a->prov = has_tail;
+  a->n = j;
+  a->stride *= 2;
+  return a->n < a->cap;
+}
+
+/* Record one sample: peaks and running sums now, the time series row once in
+ * stride samples (always the latest: a row that was not kept is replaced). */
+void an_metrics_add(an_metrics *a, const an_metrics_point *pt) {
   double S[3] = {0, 0, 0};
-  for (int i = 0; i < N; i++) {
-    const double *M = d->M + 3 * i;
+  const double *X = pt->X;
+  for (int i = 0; i < pt->nM; i++) {
+    const double *M = pt->M + 3 * i;
+    double Xi = X[(size_t)pt->Xstride * i];
     for (int k = 0; k < 3; k++)
       if (fabs(M[k]) > a->M_peak[k]) {
         a->M_peak[k] = fabs(M[k]);
-        a->M_peak_X[k] = m->X[2 * i];
-        a->M_peak_t[k] = d->t;
+        a->M_peak_X[k] = Xi;
+        a->M_peak_t[k] = pt->t;
       }
-    if (i + 1 < N) { /* trapezoid in X on the node values */
-      const double *M1 = M + 3, h = m->X[2 * i + 2] - m->X[2 * i];
+    if (i + 1 < pt->nM) { /* trapezoid in X on the node values */
+      const double *M1 = M + 3, h = X[(size_t)pt->Xstride * (i + 1)] - Xi;
       for (int k = 0; k < 3; k++) S[k] += 0.5 * h * (M[k] * M[k] + M1[k] * M1[k]);
     }
   }
-  if (a->nseen == 0 || d->power > a->P_peak) { a->P_peak = d->power; a->P_peak_t = d->t; }
-  if (a->nseen == 0 || d->closure_force > a->cf) { a->cf = d->closure_force; a->cf_t = d->t; }
-  if (a->nseen == 0 || d->closure_torque > a->cm) { a->cm = d->closure_torque; a->cm_t = d->t; }
+  if (a->nseen == 0 || pt->power > a->P_peak) { a->P_peak = pt->power; a->P_peak_t = pt->t; }
+  if (a->nseen == 0 || pt->closure_force > a->cf) { a->cf = pt->closure_force; a->cf_t = pt->t; }
+  if (a->nseen == 0 || pt->closure_torque > a->cm) { a->cm = pt->closure_torque; a->cm_t = pt->t; }
   if (a->nseen == 0) { /* initial heading: the head's forward axis -t1, horizontal part */
     double R[9], t1[3];
-    an_quat2mat(d->q_o, R);
+    an_quat2mat(pt->q_o, R);
     an_col1(R, t1);
     double hn = hypot(t1[0], t1[1]);
     a->h0[0] = hn > 1e-9 ? -t1[0] / hn : 0;
@@ -77,13 +119,16 @@ void an_metrics_sample(an_metrics *a, const an_model *m, const an_data *d) {
   }
   a->nseen++;
   double *row;
-  if (a->n > 0 && d->t <= a->h[H_N * (a->n - 1)]) row = a->h + H_N * (a->n - 1); /* same time */
-  else if (a->n < a->cap) row = a->h + H_N * a->n++;
-  else return;
-  row[H_T] = d->t;
-  memcpy(row + H_R, d->r_o, 3 * sizeof(double));
-  memcpy(row + H_V, d->v_o, 3 * sizeof(double));
-  row[H_P] = d->power;
+  if (a->n > 0 && pt->t <= a->h[H_N * (a->n - 1)]) row = a->h + H_N * (a->n - 1); /* same time */
+  else {
+    if (!a->prov && !history_room(a)) return;
+    row = a->prov ? a->h + H_N * (a->n - 1) : a->h + H_N * a->n++; /* the newest replaces the newest */
+  }
+  a->prov = (a->nseen - 1) % a->stride != 0;
+  row[H_T] = pt->t;
+  memcpy(row + H_R, pt->r_o, 3 * sizeof(double));
+  memcpy(row + H_V, pt->v_o, 3 * sizeof(double));
+  row[H_P] = pt->power;
   for (int k = 0; k < 3; k++) row[H_S + k] = a->L > 0 ? S[k] / a->L : 0;
 }
 
@@ -180,6 +225,7 @@ void an_metrics_finish(const an_metrics *a, an_metrics_result *r) {
                           &r->closure_torque, &r->closure_torque_t};
   for (size_t k = 0; k < sizeof nan_fields / sizeof nan_fields[0]; k++) *nan_fields[k] = NAN;
   for (int k = 0; k < 3; k++) r->M_peak[k] = r->M_peak_X[k] = r->M_peak_t[k] = r->M_rms[k] = NAN;
+  for (int k = 0; k < 3; k++) r->mean_velocity[k] = 0;
   r->nsample = a->nseen;
   if (a->n == 0) return;
   for (int k = 0; k < 3; k++) {
@@ -203,6 +249,9 @@ void an_metrics_finish(const an_metrics *a, an_metrics_result *r) {
                        (last[H_R + 1] - first[H_R + 1]) * a->h0[0];
   r->energy = r->energy_positive = 0; /* no time elapsed yet */
   if (a->n < 2 || !(t1 > t0)) return;
+  double tp = fmax(t1 - T, t0), rp[3]; /* the last period */
+  position_at(a, tp, rp);
+  for (int k = 0; k < 3; k++) r->mean_velocity[k] = (last[H_R + k] - rp[k]) / (t1 - tp);
 
   /* the window: whole periods after the ramp, ending at the last sample */
   double start = fmax(a->t_ramp, t0);

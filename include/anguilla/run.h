@@ -1,0 +1,122 @@
+/* anguilla: the run loop and its output sinks (part of the anguilla.h umbrella).
+ *
+ * an_run drives one configuration, continuous or discrete, from t = 0 to
+ * numerics.t_end (or a stop flag) and hands what it samples to a sink: the
+ * run files (an_sink_files), memory (an_sink_memory) or nothing (NULL).
+ * Every kind of run goes through it: the CLI, the bindings, the sweeps. */
+#ifndef ANGUILLA_RUN_H
+#define ANGUILLA_RUN_H
+
+#include <signal.h>
+
+#include "anguilla/metrics.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The tables a run produces; their CSV files are NAME.csv. */
+typedef enum {
+  AN_TAB_HEAD = 0,   /* one row per sample: the head state, momentum, ... */
+  AN_TAB_TORQUE = 1, /* one row per sample and probe (continuous) or joint (discrete) */
+  AN_TAB_FIELDS = 2, /* one row per snapshot and node (continuous) or body (discrete) */
+  AN_TAB_JOINTS = 3, /* discrete only: one row per sample and joint */
+  AN_TAB_BODY = 4,   /* once, before the first sample: the sections or the bodies */
+  AN_NTAB = 5
+} an_table;
+
+/* Name of table k: "head", "torque", "fields", "joints", "body". */
+const char *an_table_name(an_table k);
+
+/* The columns of each table of a run (ncol 0: the run has no such table). */
+typedef struct an_run_layout {
+  int discrete;              /* 1 for body.discretization: discrete */
+  int ncol[AN_NTAB];
+  const char *const *col[AN_NTAB]; /* column names, static strings */
+} an_run_layout;
+
+/* How a run ended. */
+typedef enum {
+  AN_RUN_OK = 0,          /* reached t_end */
+  AN_RUN_FAILED = 1,      /* numerical failure, NaN, or the closure bound */
+  AN_RUN_INTERRUPTED = 2, /* the stop flag was raised (a signal) */
+  AN_RUN_IO = 3           /* the sink failed (a write error) */
+} an_run_outcome;
+
+/* What summary.json holds (README "summary.json"). */
+typedef struct an_run_summary {
+  an_run_outcome outcome;
+  char status[320];       /* "ok", "failed: WHAT at t = T s", "interrupted by SIGINT at t = T s" */
+  int discrete;
+  int nodes;              /* continuous: N; discrete: joints */
+  const char *joint, *control; /* discrete: "spherical"..., "gait" | "pd" */
+  double t, t_end_requested;
+  int steps;
+  double mass;
+  double closure_force, closure_torque; /* largest tail residuals (NAN: discrete) */
+  double mean_velocity[3], mean_speed;  /* over the last gait period */
+  double final_position[3], final_orientation[4];
+  an_metrics_result metrics;
+  int nwarnings;
+  char **warnings;        /* owned: results that are likely wrong, one line each */
+  double wall_seconds, real_time_factor;
+} an_run_summary;
+
+/* Release what a summary owns (its warnings). */
+void an_run_summary_free(an_run_summary *s);
+/* Write s as summary.json (with wall_seconds when with_wall); 0 or -1. */
+int an_run_summary_write_json(const an_run_summary *s, FILE *f, int with_wall);
+
+/* An output sink: what the run loop gives its samples to.  Each callback
+ * returns 0, or -1 with a one-line message in err (the run then ends with
+ * AN_RUN_IO, or does not start when begin fails). */
+typedef struct an_sink an_sink;
+struct an_sink {
+  /* once, before any row: the tables' columns and the resolved configuration */
+  int (*begin)(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
+               size_t errlen);
+  /* nrow rows of table k, row-major nrow x ncol[k] */
+  int (*rows)(an_sink *s, an_table k, int nrow, const double *v, char *err, size_t errlen);
+  /* once, at the end, whatever the outcome: the summary (then the files are
+   * complete and in place, or, after a write error, removed) */
+  int (*end)(an_sink *s, const an_run_summary *sum, char *err, size_t errlen);
+  /* release the sink (also when end was never called) */
+  void (*destroy)(an_sink *s);
+};
+
+/* The run files in directory dir (created with its parents): head.csv,
+ * torque.csv, fields.csv, joints.csv (discrete), body.csv, config.yaml,
+ * summary.json.  Each is written under a hidden temporary name and renamed
+ * at the end; the directory is locked (flock) while the run writes, and a
+ * second run into it is refused.  NULL with a message when dir cannot be made. */
+an_sink *an_sink_files(const char *dir, char *err, size_t errlen);
+/* Every table in memory, for the bindings; read with an_sink_memory_table. */
+an_sink *an_sink_memory(void);
+/* The rows of table k kept by a memory sink: nrow x ncol doubles, row-major,
+ * and the column names; NULL when the run had no such table. */
+const double *an_sink_memory_table(const an_sink *s, an_table k, int *nrow, int *ncol,
+                                   const char *const **cols);
+/* Release a sink (NULL is fine). */
+void an_sink_free(an_sink *s);
+
+/* Options of a run. */
+typedef struct an_run_options {
+  volatile sig_atomic_t *stop; /* when it becomes nonzero the run stops after the step */
+  /* called after every step (cheap: the callee rate-limits itself) */
+  void (*progress)(void *user, double t, double t_end);
+  void *progress_user;
+} an_run_options;
+
+/* Run configuration cfg (resolved: an_config_resolve) to its t_end into sink
+ * (NULL: none), the summary into *sum (release with an_run_summary_free).
+ * Returns 0 when the run reached t_end, 1 when it failed, was interrupted or
+ * its sink failed (sum says which, the sink's files are complete up to the
+ * last good step), 2 when it could not start (bad input: message in err, and
+ * *sum is left empty). */
+int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
+           an_run_summary *sum, char *err, size_t errlen);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,211 @@
+/* The run files (README "The files"): one CSV per table with a header row,
+ * config.yaml and summary.json.  The directory is made with its parents and
+ * locked (flock) for the run; every file is written under a hidden temporary
+ * name, .NAME.tmp, and renamed into place at the end.  After a write error
+ * the temporary files are removed and what the directory held before is
+ * left as it was. */
+#include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "anguilla.h"
+
+enum { F_CONFIG = AN_NTAB, F_SUMMARY, F_N };
+
+typedef struct {
+  an_sink base;
+  char dir[4096];
+  int lock;              /* the directory, flock'ed; -1 when not held */
+  FILE *f[F_N];
+  int ncol[AN_NTAB];
+  int failed;            /* a write failed: err holds why */
+  char why[4400];
+} files_sink;
+
+/* Name of file k in the directory. */
+static void file_name(const files_sink *o, int k, char *buf, size_t n) {
+  if (k == F_CONFIG) snprintf(buf, n, "config.yaml");
+  else if (k == F_SUMMARY) snprintf(buf, n, "summary.json");
+  else snprintf(buf, n, "%s.csv", an_table_name((an_table)k));
+  (void)o;
+}
+
+/* Path dir/NAME, or dir/.NAME.tmp when tmp is set. */
+static void path_of(const files_sink *o, int k, int tmp, char *buf, size_t n) {
+  char name[64];
+  file_name(o, k, name, sizeof name);
+  if (tmp) snprintf(buf, n, "%s/.%s.tmp", o->dir, name);
+  else snprintf(buf, n, "%s/%s", o->dir, name);
+}
+
+/* Create directory dir and its parents (mkdir -p). */
+static int mkdirs(const char *dir) {
+  char buf[4096];
+  snprintf(buf, sizeof buf, "%s", dir);
+  for (char *p = buf + 1; *p; p++) {
+    if (*p != '/') continue;
+    *p = 0;
+    if (mkdir(buf, 0777) && errno != EEXIST) return -1;
+    *p = '/';
+  }
+  if (mkdir(buf, 0777) && errno != EEXIST) return -1;
+  struct stat st;
+  if (stat(buf, &st)) return -1;
+  if (!S_ISDIR(st.st_mode)) { errno = ENOTDIR; return -1; }
+  return 0;
+}
+
+/* Record the first write error on file k (errno says why). */
+static int write_failed(files_sink *o, int k) {
+  if (!o->failed) {
+    char p[4200];
+    path_of(o, k, 0, p, sizeof p);
+    snprintf(o->why, sizeof o->why, "%s: cannot write: %s", p,
+             errno ? strerror(errno) : "write error");
+  }
+  o->failed = 1;
+  return -1;
+}
+
+/* Close and remove every temporary file still open or written. */
+static void remove_temps(files_sink *o) {
+  for (int k = 0; k < F_N; k++) {
+    char p[4200];
+    if (o->f[k]) fclose(o->f[k]);
+    o->f[k] = NULL;
+    path_of(o, k, 1, p, sizeof p);
+    unlink(p);
+  }
+}
+
+/* Open the temporary files of the tables the run has, write their headers. */
+static int files_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
+                       size_t errlen) {
+  files_sink *o = (files_sink *)s;
+  if (mkdirs(o->dir)) {
+    snprintf(err, errlen, "%s: cannot create the output directory: %s", o->dir,
+             strerror(errno));
+    return -1;
+  }
+  o->lock = open(o->dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (o->lock < 0 || flock(o->lock, LOCK_EX | LOCK_NB)) {
+    int busy = o->lock >= 0 && errno == EWOULDBLOCK;
+    snprintf(err, errlen, "%s: %s", o->dir,
+             busy ? "another run is writing into this directory (choose another -o)"
+                  : strerror(errno));
+    if (o->lock >= 0) close(o->lock);
+    o->lock = -1;
+    return -1;
+  }
+  for (int k = 0; k < F_N; k++) {
+    if (k < AN_NTAB && !lay->ncol[k]) continue;
+    char p[4200];
+    path_of(o, k, 1, p, sizeof p);
+    errno = 0;
+    if (!(o->f[k] = fopen(p, "w"))) {
+      snprintf(err, errlen, "%s: cannot write: %s", p, strerror(errno));
+      remove_temps(o);
+      return -1;
+    }
+    if (k >= AN_NTAB) continue;
+    o->ncol[k] = lay->ncol[k];
+    for (int j = 0; j < lay->ncol[k]; j++)
+      fprintf(o->f[k], j ? ",%s" : "%s", lay->col[k][j]);
+    fputc('\n', o->f[k]);
+  }
+  errno = 0;
+  if (an_config_write_yaml(cfg, o->f[F_CONFIG]) || ferror(o->f[F_CONFIG])) {
+    write_failed(o, F_CONFIG);
+    snprintf(err, errlen, "%s", o->why);
+    remove_temps(o);
+    return -1;
+  }
+  return 0;
+}
+
+/* Rows as CSV at full precision (%.17g reads back to the same double). */
+static int files_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
+                      size_t errlen) {
+  files_sink *o = (files_sink *)s;
+  FILE *f = o->f[k];
+  if (o->failed || !f) goto bad;
+  for (int i = 0; i < nrow; i++, v += o->ncol[k]) {
+    for (int j = 0; j < o->ncol[k]; j++) fprintf(f, j ? ",%.17g" : "%.17g", v[j]);
+    fputc('\n', f);
+  }
+  errno = 0;
+  if (ferror(f)) write_failed(o, k);
+  if (!o->failed) return 0;
+bad:
+  snprintf(err, errlen, "%s", o->failed ? o->why : "no such table");
+  return -1;
+}
+
+/* summary.json, then close everything and rename it into place. */
+static int files_end(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
+  files_sink *o = (files_sink *)s;
+  errno = 0;
+  if (!o->failed && an_run_summary_write_json(sum, o->f[F_SUMMARY], 1))
+    write_failed(o, F_SUMMARY);
+  for (int k = 0; k < F_N && !o->failed; k++) {
+    if (!o->f[k]) continue;
+    errno = 0;
+    int bad = fflush(o->f[k]) || ferror(o->f[k]);
+    bad = fclose(o->f[k]) || bad;
+    o->f[k] = NULL;
+    if (bad) write_failed(o, k);
+  }
+  if (o->failed) {
+    remove_temps(o);
+    snprintf(err, errlen, "%s (the run's files were removed)", o->why);
+    return -1;
+  }
+  for (int k = 0; k < F_N; k++) {
+    char tmp[4200], fin[4200];
+    path_of(o, k, 1, tmp, sizeof tmp);
+    path_of(o, k, 0, fin, sizeof fin);
+    if (access(tmp, F_OK)) continue;
+    if (rename(tmp, fin)) {
+      snprintf(err, errlen, "%s: cannot rename into place: %s", fin, strerror(errno));
+      remove_temps(o);
+      return -1;
+    }
+  }
+  return 0;
+}
+
+/* Release the sink: temporary files left by a run that never ended go. */
+static void files_destroy(an_sink *s) {
+  files_sink *o = (files_sink *)s;
+  for (int k = 0; k < F_N; k++)
+    if (o->f[k]) { remove_temps(o); break; }
+  if (o->lock >= 0) close(o->lock);
+  free(o);
+}
+
+/* A files sink for directory dir (made at the run's start). */
+an_sink *an_sink_files(const char *dir, char *err, size_t errlen) {
+  if (strlen(dir) >= 4000) {
+    snprintf(err, errlen, "%.60s...: the output directory's name is too long", dir);
+    return NULL;
+  }
+  files_sink *o = calloc(1, sizeof *o);
+  if (!o) { snprintf(err, errlen, "out of memory"); return NULL; }
+  o->base.begin = files_begin;
+  o->base.rows = files_rows;
+  o->base.end = files_end;
+  o->base.destroy = files_destroy;
+  o->lock = -1;
+  snprintf(o->dir, sizeof o->dir, "%s", dir);
+  return &o->base;
+}
+
+/* Release any sink. */
+void an_sink_free(an_sink *s) {
+  if (s) s->destroy(s);
+}

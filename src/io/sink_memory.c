@@ -1,0 +1,80 @@
+/* The memory sink: every table kept as a growing row-major array of doubles,
+ * the same values the files sink prints (the bindings' Run). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "anguilla.h"
+
+typedef struct {
+  an_sink base;
+  an_run_layout lay;
+  double *v[AN_NTAB];
+  size_t nrow[AN_NTAB], cap[AN_NTAB];
+} memory_sink;
+
+/* Keep the layout; the tables start empty. */
+static int mem_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
+                     size_t errlen) {
+  (void)cfg, (void)err, (void)errlen;
+  memory_sink *o = (memory_sink *)s;
+  o->lay = *lay;
+  for (int k = 0; k < AN_NTAB; k++) o->nrow[k] = 0;
+  return 0;
+}
+
+/* Append the rows to table k, doubling its capacity when full. */
+static int mem_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
+                    size_t errlen) {
+  memory_sink *o = (memory_sink *)s;
+  size_t nc = (size_t)o->lay.ncol[k], need = o->nrow[k] + (size_t)nrow;
+  if (need > o->cap[k]) {
+    size_t cap = o->cap[k] ? o->cap[k] : 64;
+    while (cap < need) cap *= 2;
+    double *p = realloc(o->v[k], sizeof(double) * nc * cap);
+    if (!p) {
+      snprintf(err, errlen, "out of memory for the %s table (%zu rows)", an_table_name(k), need);
+      return -1;
+    }
+    o->v[k] = p;
+    o->cap[k] = cap;
+  }
+  memcpy(o->v[k] + nc * o->nrow[k], v, sizeof(double) * nc * (size_t)nrow);
+  o->nrow[k] = need;
+  return 0;
+}
+
+/* Nothing to finish: the tables stay until the sink is freed. */
+static int mem_end(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
+  (void)s, (void)sum, (void)err, (void)errlen;
+  return 0;
+}
+
+/* Release the tables. */
+static void mem_destroy(an_sink *s) {
+  memory_sink *o = (memory_sink *)s;
+  for (int k = 0; k < AN_NTAB; k++) free(o->v[k]);
+  free(o);
+}
+
+/* An empty memory sink. */
+an_sink *an_sink_memory(void) {
+  memory_sink *o = calloc(1, sizeof *o);
+  if (!o) return NULL;
+  o->base.begin = mem_begin;
+  o->base.rows = mem_rows;
+  o->base.end = mem_end;
+  o->base.destroy = mem_destroy;
+  return &o->base;
+}
+
+/* Table k of a memory sink. */
+const double *an_sink_memory_table(const an_sink *s, an_table k, int *nrow, int *ncol,
+                                   const char *const **cols) {
+  const memory_sink *o = (const memory_sink *)s;
+  if (k < 0 || k >= AN_NTAB || !o->lay.ncol[k]) return NULL;
+  if (nrow) *nrow = (int)o->nrow[k];
+  if (ncol) *ncol = o->lay.ncol[k];
+  if (cols) *cols = o->lay.col[k];
+  static const double none[1] = {0}; /* non-NULL even when empty */
+  return o->v[k] ? o->v[k] : none;
+}

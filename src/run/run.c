@@ -1,0 +1,296 @@
+/* The run loop (docs/architecture.md "One step"): every run, continuous or
+ * discrete, into files, memory or nothing, goes through an_run.
+ *
+ * The trajectory is made on the time grid k dt (RK4), or by adaptive steps
+ * that land on the output times (dopri5).  Output times are exact: sample j
+ * at j * output.every, the snapshots at their times, the last sample at
+ * t_end.  One that falls between two grid points is reached by a side copy
+ * of the state, stepped from the grid point before it, so that the output
+ * schedule never changes the trajectory.  The metrics, the closure bound and
+ * the warnings see every step, whatever the output schedule. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "system.h"
+
+#define RESIDUAL_WARN 1e-3 /* a tail residual above it: the fields are not converged */
+#define CHECKS_PER_PERIOD 10 /* body-through-itself checks per gait period */
+
+/* Seconds on a monotonic clock. */
+static double wall_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* The output schedule: samples j every, sorted snapshots, t_end. */
+typedef struct {
+  double every, T, tol;
+  long long j;          /* next sample index */
+  int nsnap, isnap;     /* snapshots (sorted, those past T dropped), next one */
+  double *snap;
+} schedule;
+
+/* Time of sample j: j every, or T for the last one. */
+static double sample_time(const schedule *s, long long j) {
+  double t = (double)j * s->every;
+  return t > s->T - s->tol ? s->T : t;
+}
+
+/* Whether sample j is still to come. */
+static int sample_left(const schedule *s) {
+  return s->j == 0 || (double)(s->j - 1) * s->every < s->T - s->tol;
+}
+
+/* Order of two doubles (qsort). */
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* The schedule of configuration c; -1 when out of memory. */
+static int schedule_init(schedule *s, const an_config *c) {
+  memset(s, 0, sizeof *s);
+  s->every = c->output.every;
+  s->T = c->numerics.t_end;
+  s->tol = 1e-9 * s->every;
+  int n = c->output.nsnapshots > 0 ? c->output.nsnapshots : 0;
+  s->snap = malloc(sizeof(double) * (size_t)(n + 1));
+  if (!s->snap) return -1;
+  for (int i = 0; i < n; i++)
+    if (c->output.snapshots[i] <= s->T + s->tol) s->snap[s->nsnap++] = c->output.snapshots[i];
+  qsort(s->snap, (size_t)s->nsnap, sizeof(double), cmp_double);
+  return 0;
+}
+
+/* The next output time and which kinds fall on it; INFINITY when none is left. */
+static double next_output(const schedule *s, int *sample, int *snap) {
+  double ts = sample_left(s) ? sample_time(s, s->j) : INFINITY;
+  double tn = s->isnap < s->nsnap ? s->snap[s->isnap] : INFINITY;
+  double te = fmin(ts, tn);
+  *sample = fabs(ts - te) <= s->tol;
+  *snap = fabs(tn - te) <= s->tol;
+  return te;
+}
+
+/* Past the output time just written: the next sample, the snapshots there. */
+static void schedule_pop(schedule *s, double te) {
+  int sample, snap;
+  next_output(s, &sample, &snap);
+  if (sample) s->j++;
+  while (s->isnap < s->nsnap && s->snap[s->isnap] <= te + s->tol) s->isnap++;
+}
+
+/* The loop's state. */
+typedef struct {
+  an_system *sys;
+  an_sink *sink;
+  const an_run_options *opt;
+  const an_config *c;
+  schedule sch;
+  an_metrics *metrics;
+  an_warnings warn;
+  double next_check, check_every;
+  an_run_outcome outcome;
+  char status[320];
+  char *err;
+  size_t errlen;
+} loop;
+
+/* The end of the run: failed at t with the reason why. */
+static void fail(loop *L, an_run_outcome o, const char *why, double t) {
+  L->outcome = o;
+  snprintf(L->status, sizeof L->status, "failed: %s at t = %.9g s", why, t);
+}
+
+/* Write the outputs due at the main instance's time (those within tol of it). */
+static int emit_due(loop *L, int inst, double t) {
+  int sample, snap;
+  double te = next_output(&L->sch, &sample, &snap);
+  while (te <= t + L->sch.tol) {
+    if (L->sink &&
+        L->sys->ops->emit(L->sys, inst, L->sink, sample, snap, L->err, L->errlen)) {
+      L->outcome = AN_RUN_IO;
+      snprintf(L->status, sizeof L->status, "failed: %s", L->err);
+      return -1;
+    }
+    schedule_pop(&L->sch, te);
+    te = next_output(&L->sch, &sample, &snap);
+  }
+  return 0;
+}
+
+/* The outputs strictly before t_grid, reached by the side copy of the state. */
+static int emit_between(loop *L, double t_grid) {
+  an_system *s = L->sys;
+  int sample, snap;
+  double te = next_output(&L->sch, &sample, &snap);
+  while (te < t_grid - 1e-9 * L->c->numerics.dt) {
+    if (s->ops->to_side(s)) { fail(L, AN_RUN_FAILED, "out of memory", s->t[SYS_MAIN]); return -1; }
+    an_status st = AN_OK;
+    while (!st && s->t[SYS_SIDE] < te) st = s->ops->step(s, SYS_SIDE, te);
+    if (!st) st = s->ops->fields(s, SYS_SIDE);
+    if (st) { fail(L, AN_RUN_FAILED, an_status_text(st), te); return -1; }
+    if (emit_due(L, SYS_SIDE, s->t[SYS_SIDE])) return -1;
+    te = next_output(&L->sch, &sample, &snap);
+  }
+  return 0;
+}
+
+/* After a step: the fields, the metrics, the closure bound, the checks. */
+static int after_step(loop *L) {
+  an_system *s = L->sys;
+  double t = s->t[SYS_MAIN];
+  an_status st = s->ops->fields(s, SYS_MAIN);
+  if (st) { fail(L, AN_RUN_FAILED, an_status_text(st), t); return -1; }
+  s->ops->metrics(s, L->metrics);
+  double bound = L->c->numerics.closure_bound, cf = s->closure[0], cm = s->closure[1];
+  if (bound > 0 && (cm > bound || cf > bound)) {
+    int torque = cm > bound;
+    char why[200];
+    snprintf(why, sizeof why, "tail closure %s = %.3g above numerics.closure_bound = %.3g",
+             torque ? "|M(L)|/max|M|" : "|n(L)|/max|n|", torque ? cm : cf, bound);
+    fail(L, AN_RUN_FAILED, why, t);
+    return -1;
+  }
+  if (cf > RESIDUAL_WARN || cm > RESIDUAL_WARN)
+    an_warn(&L->warn, AN_WARN_RESIDUAL, "tail residual %s = %.3g at t = %.6g s is above %g: "
+            "the fields are not converged (raise numerics.nodes)",
+            cm > RESIDUAL_WARN ? "|M(L)|/max|M|" : "|n(L)|/max|n|",
+            cm > RESIDUAL_WARN ? cm : cf, t, RESIDUAL_WARN);
+  if (t >= L->next_check) {
+    s->ops->check(s, &L->warn);
+    L->next_check = L->check_every > 0 ? L->next_check + L->check_every : t;
+    if (L->next_check <= t) L->next_check = t + L->check_every;
+  }
+  return 0;
+}
+
+/* Time loop from t = 0 to t_end, or until a failure or the stop flag. */
+static void time_loop(loop *L) {
+  an_system *s = L->sys;
+  const an_config *c = L->c;
+  double T = c->numerics.t_end, dt = c->numerics.dt;
+  if (after_step(L) || emit_due(L, SYS_MAIN, s->t[SYS_MAIN])) return;
+  for (long long k = 1; s->t[SYS_MAIN] < T; k++) {
+    if (L->opt && L->opt->stop && *L->opt->stop) {
+      L->outcome = AN_RUN_INTERRUPTED;
+      snprintf(L->status, sizeof L->status, "interrupted by %s at t = %.9g s",
+               *L->opt->stop == SIGINT ? "SIGINT" : *L->opt->stop == SIGTERM ? "SIGTERM"
+                                                                         : "a stop request",
+               s->t[SYS_MAIN]);
+      return;
+    }
+    double tg;
+    if (s->adaptive) {
+      int sample, snap;
+      tg = fmin(next_output(&L->sch, &sample, &snap), T);
+    } else {
+      tg = (double)k * dt;
+      if (tg > T - 1e-9 * dt) tg = T;
+      if (emit_between(L, tg)) return;
+    }
+    an_status st = s->ops->step(s, SYS_MAIN, tg);
+    while (!st && !s->adaptive && s->t[SYS_MAIN] < tg) st = s->ops->step(s, SYS_MAIN, tg);
+    if (st) { fail(L, AN_RUN_FAILED, an_status_text(st), s->t[SYS_MAIN]); return; }
+    if (after_step(L) || emit_due(L, SYS_MAIN, s->t[SYS_MAIN])) return;
+    if (L->opt && L->opt->progress) L->opt->progress(L->opt->progress_user, s->t[SYS_MAIN], T);
+  }
+}
+
+/* The summary of the run after the loop. */
+static void summarise(loop *L, an_run_summary *sum, double wall) {
+  an_system *s = L->sys;
+  s->ops->summary(s, sum);
+  sum->outcome = L->outcome;
+  snprintf(sum->status, sizeof sum->status, "%s", L->outcome == AN_RUN_OK ? "ok" : L->status);
+  sum->t_end_requested = L->c->numerics.t_end;
+  an_metrics_finish(L->metrics, &sum->metrics);
+  sum->closure_force = sum->metrics.closure_force;
+  sum->closure_torque = sum->metrics.closure_torque;
+  memcpy(sum->mean_velocity, sum->metrics.mean_velocity, sizeof sum->mean_velocity);
+  double *v = sum->mean_velocity;
+  sum->mean_speed = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  sum->nwarnings = L->warn.n;
+  sum->warnings = L->warn.text;
+  memset(&L->warn, 0, sizeof L->warn);
+  sum->wall_seconds = wall;
+  sum->real_time_factor = wall > 0 ? sum->t / wall : 0;
+}
+
+/* Run cfg into sink: the loop, then the summary and the sink's end. */
+int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
+           an_run_summary *sum, char *err, size_t errlen) {
+  memset(sum, 0, sizeof *sum);
+  loop L = {0};
+  L.sys = cfg->body.discretization ? an_system_chain(cfg, err, errlen)
+                                   : an_system_continuous(cfg, err, errlen);
+  if (!L.sys) return 2;
+  L.sink = sink;
+  L.opt = opt;
+  L.c = L.sys->cfg;
+  L.err = err;
+  L.errlen = errlen;
+  an_run_summary pre = {0};
+  L.sys->ops->summary(L.sys, &pre); /* the mass */
+  L.metrics = an_metrics_create_for(L.c->gait.period, L.c->gait.t_ramp, L.c->body.length,
+                                    pre.mass);
+  int rc = 2;
+  if (!L.metrics || schedule_init(&L.sch, L.c)) {
+    snprintf(err, errlen, "out of memory");
+    goto out;
+  }
+  /* MERGE: the configuration's own warnings (config branch) go first here */
+  an_warn_numerics(&L.warn, L.c);
+  L.check_every = L.c->gait.period > 0 ? L.c->gait.period / CHECKS_PER_PERIOD : 0;
+  an_run_layout lay;
+  L.sys->ops->layout(L.sys, &lay);
+  if (sink && (sink->begin(sink, &lay, L.c, err, errlen) ||
+               L.sys->ops->body(L.sys, sink, err, errlen)))
+    goto out;
+  double w0 = wall_now();
+  time_loop(&L);
+  summarise(&L, sum, wall_now() - w0);
+  rc = sum->outcome == AN_RUN_OK ? 0 : 1;
+  if (sink && sink->end(sink, sum, err, errlen)) {
+    if (sum->outcome == AN_RUN_OK || sum->outcome == AN_RUN_FAILED) {
+      sum->outcome = AN_RUN_IO;
+      snprintf(sum->status, sizeof sum->status, "failed: %s", err);
+    }
+    rc = 1;
+  }
+out:
+  an_warnings_free(&L.warn);
+  an_metrics_free(L.metrics);
+  free(L.sch.snap);
+  L.sys->ops->destroy(L.sys);
+  return rc;
+}
+
+/* Release the summary's warnings. */
+void an_run_summary_free(an_run_summary *s) {
+  for (int i = 0; i < s->nwarnings; i++) free(s->warnings[i]);
+  free(s->warnings);
+  s->warnings = NULL;
+  s->nwarnings = 0;
+}
+
+/* Name of a table. */
+const char *an_table_name(an_table k) {
+  static const char *const names[AN_NTAB] = {"head", "torque", "fields", "joints", "body"};
+  return k >= 0 && k < AN_NTAB ? names[k] : "?";
+}
+
+/* Text of an an_status. */
+const char *an_status_text(an_status st) {
+  switch (st) {
+  case AN_OK: return "ok";
+  case AN_ERR_NAN: return "NaN or Inf in the state";
+  case AN_ERR_SINGULAR: return "head inertia not positive definite";
+  case AN_ERR_STEP: return "step size underflow";
+  }
+  return "unknown";
+}

@@ -1,0 +1,295 @@
+/* The vertebra chain behind the run loop (system.h): body.discretization:
+ * discrete, its joints on the gait (body.control: gait, inverse dynamics) or
+ * under the PD law tracking it (pd, direct dynamics); RK4 at numerics.dt.
+ * Tables: head.csv, torque.csv (one row per joint), joints.csv, fields.csv
+ * (the bodies at the snapshots), body.csv (README "Discrete runs"). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "engine.h"
+#include "system.h"
+
+static const char *const HEAD_COLS[] = {"t",  "x",  "y",  "z",  "qw", "qx", "qy",
+                                        "qz", "vx", "vy", "vz", "wx", "wy", "wz",
+                                        "Px", "Py", "Pz", "Hx", "Hy", "Hz"};
+static const char *const TORQUE_COLS[] = {"t", "X", "M1", "M2", "M3", "n1", "n2", "n3", "joint"};
+static const char *const JOINTS_COLS[] = {"t",    "joint", "X",    "q0",   "q1",   "q2",
+                                          "q3",   "nu1",   "nu2",  "nu3",  "nud1", "nud2",
+                                          "nud3", "tau1",  "tau2", "tau3"};
+static const char *const FIELDS_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "qx", "qy",
+                                          "qz", "vx", "vy", "vz", "wx", "wy", "wz", "n1",
+                                          "n2", "n3", "M1", "M2", "M3", "body"};
+static const char *const BODY_COLS[] = {"body", "X",  "length", "mass", "cx",
+                                        "cy",   "cz", "I1",     "I2",   "I3"};
+#define NCOL(a) ((int)(sizeof a / sizeof a[0]))
+
+typedef struct {
+  an_system s;
+  an_chain *ch;
+  an_chain_data *cd[2];
+  an_chain_pd *pd[2];
+  double *Xb, *bb, *cb; /* n + 1: the bodies' abscissas and semi-axes there (warnings) */
+} chain_sys;
+
+/* Copy n doubles to *p and advance it. */
+static void put(double **p, const double *x, int n) {
+  memcpy(*p, x, sizeof(double) * (size_t)n);
+  *p += n;
+}
+
+/* The columns of the discrete run's tables. */
+static void layout(const an_system *s, an_run_layout *lay) {
+  (void)s;
+  memset(lay, 0, sizeof *lay);
+  lay->discrete = 1;
+  lay->ncol[AN_TAB_HEAD] = NCOL(HEAD_COLS);
+  lay->col[AN_TAB_HEAD] = HEAD_COLS;
+  lay->ncol[AN_TAB_TORQUE] = NCOL(TORQUE_COLS);
+  lay->col[AN_TAB_TORQUE] = TORQUE_COLS;
+  lay->ncol[AN_TAB_JOINTS] = NCOL(JOINTS_COLS);
+  lay->col[AN_TAB_JOINTS] = JOINTS_COLS;
+  lay->ncol[AN_TAB_FIELDS] = NCOL(FIELDS_COLS);
+  lay->col[AN_TAB_FIELDS] = FIELDS_COLS;
+  lay->ncol[AN_TAB_BODY] = NCOL(BODY_COLS);
+  lay->col[AN_TAB_BODY] = BODY_COLS;
+}
+
+/* body.csv: one row per body, its span and rigid mass properties. */
+static int body(an_system *s, an_sink *k, char *err, size_t n) {
+  const an_chain *ch = ((chain_sys *)s)->ch;
+  for (int j = 0; j <= ch->n; j++) {
+    double m, c[3], I[3], *r = s->row;
+    an_chain_body(ch, j, &m, c, I);
+    const double one[] = {j, ch->X[j], ch->len[j], m};
+    put(&r, one, 4);
+    put(&r, c, 3);
+    put(&r, I, 3);
+    if (k && k->rows(k, AN_TAB_BODY, 1, s->row, err, n)) return -1;
+  }
+  return 0;
+}
+
+/* One RK4 step of instance i: dt, or less to land on t_stop; the clock kept on
+ * the grid k dt. */
+static an_status step(an_system *s, int i, double t_stop) {
+  chain_sys *c = (chain_sys *)s;
+  an_chain_data *cd = c->cd[i];
+  double dt = s->cfg->numerics.dt, h = t_stop - cd->t;
+  if (h > dt * (1 - 1e-9)) h = dt; /* a whole step, not one rounded down by an ulp */
+  double t1 = cd->t + h;
+  if (fabs(t1 - t_stop) <= 1e-9 * dt) t1 = t_stop;
+  an_status st = an_chain_step(c->ch, cd, h);
+  if (st == AN_OK) cd->t = t1;
+  s->t[i] = cd->t;
+  if (i == SYS_MAIN) s->nstep = cd->nstep;
+  return st;
+}
+
+/* The chain's state is evaluated by each step; NaN anywhere is a failure. */
+static an_status fields(an_system *s, int i) {
+  chain_sys *c = (chain_sys *)s;
+  const an_chain_data *cd = c->cd[i];
+  size_t nb = (size_t)c->ch->n + 1;
+  if (cd->status) return cd->status;
+  if (!an_all_finite(cd->Mj, 3 * nb) || !an_all_finite(cd->nj, 3 * nb) ||
+      !an_all_finite(cd->r, 3 * nb) || !an_all_finite(cd->tau, 3 * nb) ||
+      !an_all_finite(cd->nu, 3 * nb) || !an_all_finite(cd->a_o, 3) ||
+      !an_all_finite(cd->dw_o, 3))
+    return AN_ERR_NAN;
+  return AN_OK;
+}
+
+/* Set cd to be driven by a new PD law of cfg (body.pd_gains, feedforward,
+ * passive), or leave it prescribed under control gait; -1 when out of memory. */
+static int setup_control(const an_config *cfg, const an_chain *ch, an_chain_data *cd,
+                         an_chain_pd **pd) {
+  *pd = NULL;
+  if (cfg->body.control != 1 /* pd */) return 0;
+  *pd = an_chain_pd_create(ch, cd, cfg->body.pd_gains[0], cfg->body.pd_gains[1],
+                           cfg->body.feedforward);
+  if (!*pd) return -1;
+  for (int i = 0; i < cfg->body.npassive; i++) {
+    int j = (int)cfg->body.passive[i];
+    if (j >= 1 && j <= ch->n) (*pd)->passive[j] = 1;
+  }
+  cd->mode = AN_CHAIN_TORQUE;
+  cd->torque_fn = an_chain_torque_pd;
+  cd->torque_user = *pd;
+  return 0;
+}
+
+/* A data object of the chain under the configured control, at time 0. */
+static an_chain_data *instance(chain_sys *c, int i) {
+  an_chain_data *cd = an_chain_data_create(c->ch);
+  if (!cd || setup_control(c->s.cfg, c->ch, cd, &c->pd[i])) {
+    an_chain_data_free(cd);
+    return NULL;
+  }
+  an_chain_reset(c->ch, cd);
+  return c->cd[i] = cd;
+}
+
+/* The main instance's state into the side one. */
+static int to_side(an_system *s) {
+  chain_sys *c = (chain_sys *)s;
+  if (!c->cd[SYS_SIDE] && !instance(c, SYS_SIDE)) return -1;
+  an_chain_copy_state(c->ch, c->cd[SYS_SIDE], c->cd[SYS_MAIN]);
+  s->t[SYS_SIDE] = c->cd[SYS_SIDE]->t;
+  return 0;
+}
+
+/* The rows of instance i at its current state. */
+static int emit(an_system *s, int i, an_sink *k, int sample, int snap, char *err, size_t n) {
+  chain_sys *c = (chain_sys *)s;
+  const an_chain *ch = c->ch;
+  const an_chain_data *cd = c->cd[i];
+  if (sample) {
+    double P[3], H[3], *r = s->row;
+    an_chain_momentum(ch, cd, P, H);
+    put(&r, &cd->t, 1);
+    put(&r, cd->r_o, 3);
+    put(&r, cd->q_o, 4);
+    put(&r, cd->v_o, 3);
+    put(&r, cd->w_o, 3);
+    put(&r, P, 3);
+    put(&r, H, 3);
+    if (k->rows(k, AN_TAB_HEAD, 1, s->row, err, n)) return -1;
+    for (int j = 1; j <= ch->n; j++) {
+      r = s->row;
+      put(&r, &cd->t, 1);
+      put(&r, ch->X + j, 1);
+      put(&r, cd->Mj + 3 * j, 3);
+      put(&r, cd->nj + 3 * j, 3);
+      *r = j;
+      if (k->rows(k, AN_TAB_TORQUE, 1, s->row, err, n)) return -1;
+      r = s->row;
+      const double tj[] = {cd->t, j, ch->X[j]};
+      put(&r, tj, 3);
+      put(&r, cd->q + 4 * j, 4);
+      put(&r, cd->nu + 3 * j, 3);
+      put(&r, cd->nud + 3 * j, 3);
+      put(&r, cd->tau + 3 * j, 3);
+      if (k->rows(k, AN_TAB_JOINTS, 1, s->row, err, n)) return -1;
+    }
+  }
+  if (snap)
+    for (int j = 0; j <= ch->n; j++) {
+      static const double zero[3] = {0, 0, 0}; /* no joint at the nose */
+      double q[4], ve[3], we[3], *r = s->row;
+      const double *R = cd->R + 9 * j;
+      an_mat2quat(R, q);
+      an_mulv(R, cd->v + 3 * j, ve);
+      an_mulv(R, cd->w + 3 * j, we);
+      put(&r, &cd->t, 1);
+      put(&r, ch->X + j, 1);
+      put(&r, cd->r + 3 * j, 3);
+      put(&r, q, 4);
+      put(&r, ve, 3);
+      put(&r, we, 3);
+      put(&r, j ? cd->nj + 3 * j : zero, 3);
+      put(&r, j ? cd->Mj + 3 * j : zero, 3);
+      *r = j;
+      if (k->rows(k, AN_TAB_FIELDS, 1, s->row, err, n)) return -1;
+    }
+  return 0;
+}
+
+/* The main instance's metrics sample: power sum tau . nu over the joints, the
+ * joint torques at their abscissas. */
+static void metrics(an_system *s, an_metrics *a) {
+  chain_sys *c = (chain_sys *)s;
+  const an_chain *ch = c->ch;
+  const an_chain_data *cd = c->cd[SYS_MAIN];
+  double P = 0;
+  for (int j = 1; j <= ch->n; j++)
+    for (int k = 0; k < ch->nd; k++) P += cd->tau[3 * j + k] * cd->nu[3 * j + k];
+  an_metrics_point p = {cd->t, {0}, {0}, {0}, P, ch->n, 1, ch->X + 1, cd->Mj + 3, NAN, NAN};
+  memcpy(p.r_o, cd->r_o, sizeof p.r_o);
+  memcpy(p.v_o, cd->v_o, sizeof p.v_o);
+  memcpy(p.q_o, cd->q_o, sizeof p.q_o);
+  an_metrics_add(a, &p);
+}
+
+/* Bodies through each other at the main instance's state (their proximal ends). */
+static void check(an_system *s, an_warnings *w) {
+  chain_sys *c = (chain_sys *)s;
+  an_warn_contact(w, c->ch->n + 1, c->Xb, 1, c->cd[SYS_MAIN]->r, c->bb, c->cb, NULL,
+                  c->cd[SYS_MAIN]->t);
+}
+
+/* The summary's fields of the discrete run. */
+static void summary(const an_system *s, an_run_summary *sum) {
+  const chain_sys *c = (const chain_sys *)s;
+  const an_chain_data *cd = c->cd[SYS_MAIN];
+  static const char *const joint[] = {"spherical", "universal", "revolute"};
+  sum->discrete = 1;
+  sum->nodes = c->ch->n;
+  sum->joint = joint[c->ch->joint];
+  sum->control = s->cfg->body.control == 1 /* pd */ ? "pd" : "gait";
+  sum->mass = c->ch->total_mass;
+  sum->t = cd->t;
+  sum->steps = cd->nstep;
+  memcpy(sum->final_position, cd->r_o, sizeof cd->r_o);
+  memcpy(sum->final_orientation, cd->q_o, sizeof cd->q_o);
+}
+
+/* Release the chain, its data and control laws. */
+static void destroy(an_system *s) {
+  chain_sys *c = (chain_sys *)s;
+  for (int i = 0; i < 2; i++) {
+    an_chain_pd_free(c->pd[i]);
+    an_chain_data_free(c->cd[i]);
+  }
+  an_chain_free(c->ch);
+  free(c->Xb);
+  free(s->row);
+  free(c);
+}
+
+static const an_system_ops OPS = {layout, body, step, fields, to_side, emit,
+                                  metrics, check, summary, destroy};
+
+/* Semi-axis f (npoint values over m->X) at abscissa X, linear. */
+static double profile_at(const an_model *m, const double *f, double X) {
+  int p = 0;
+  while (p + 2 < m->npoint && m->X[p + 1] < X) p++;
+  double h = m->X[p + 1] - m->X[p], s = h > 0 ? (X - m->X[p]) / h : 0;
+  return f[p] + s * (f[p + 1] - f[p]);
+}
+
+/* The discrete system of cfg. */
+an_system *an_system_chain(const an_config *cfg, char *err, size_t n) {
+  chain_sys *c = calloc(1, sizeof *c);
+  if (!c) { snprintf(err, n, "out of memory"); return NULL; }
+  c->s.ops = &OPS;
+  if (cfg->numerics.integrator != AN_INT_RK4) {
+    snprintf(err, n, "numerics.integrator: dopri5 is not available for body.discretization: "
+             "discrete (use rk4)");
+    free(c);
+    return NULL;
+  }
+  c->ch = an_chain_create(cfg, cfg->body.vertebrae, (an_joint_kind)cfg->body.joint, err, n);
+  if (!c->ch) { free(c); return NULL; }
+  c->s.cfg = &c->ch->m->cfg;
+  c->ch->stiffness = cfg->body.stiffness;
+  c->ch->damping = cfg->body.damping;
+  size_t nb = (size_t)c->ch->n + 1;
+  c->s.row = malloc(sizeof(double) * 64);
+  c->Xb = malloc(sizeof(double) * 3 * nb);
+  if (!c->s.row || !c->Xb || !instance(c, SYS_MAIN)) {
+    snprintf(err, n, "out of memory");
+    destroy(&c->s);
+    return NULL;
+  }
+  c->bb = c->Xb + nb;
+  c->cb = c->bb + nb;
+  const an_model *m = c->ch->m;
+  for (size_t j = 0; j < nb; j++) {
+    c->Xb[j] = c->ch->X[j];
+    c->bb[j] = profile_at(m, m->b, c->Xb[j]);
+    c->cb[j] = profile_at(m, m->c, c->Xb[j]);
+  }
+  c->s.closure[0] = c->s.closure[1] = NAN;
+  return &c->s;
+}

@@ -1,0 +1,225 @@
+/* The continuous body behind the run loop (system.h): an_model and two
+ * an_data, the tables of README "The files": head.csv, torque.csv (probes),
+ * fields.csv (nodes at the snapshots), body.csv. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "engine.h"
+#include "system.h"
+
+static const char *const HEAD_COLS[] = {
+    "t",  "x",  "y",  "z",  "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz",
+    "Px", "Py", "Pz", "Hx", "Hy", "Hz", "ax", "ay", "az", "dwx", "dwy", "dwz",
+    "closure_force", "closure_torque"};
+static const char *const TORQUE_COLS[] = {"t", "X", "M1", "M2", "M3", "n1", "n2", "n3", "probe"};
+static const char *const FIELDS_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "qx", "qy",
+                                          "qz", "vx", "vy", "vz", "wx", "wy", "wz", "n1",
+                                          "n2", "n3", "M1", "M2", "M3", "K1", "K2", "K3"};
+static const char *const BODY_COLS[] = {"X",    "b",    "c",    "rhoA", "rhoJ1",
+                                        "rhoJ2", "rhoJ3", "Cld1", "Cld2", "Cld3",
+                                        "Clm2", "Clm3", "Cad1", "Cam1"};
+#define NCOL(a) ((int)(sizeof a / sizeof a[0]))
+
+typedef struct {
+  an_system s;
+  an_model *m;
+  an_data *d[2];
+} continuous;
+
+/* Copy n doubles to *p and advance it. */
+static void put(double **p, const double *x, int n) {
+  memcpy(*p, x, sizeof(double) * (size_t)n);
+  *p += n;
+}
+
+/* The columns of the continuous run's tables. */
+static void layout(const an_system *s, an_run_layout *lay) {
+  (void)s;
+  memset(lay, 0, sizeof *lay);
+  lay->ncol[AN_TAB_HEAD] = NCOL(HEAD_COLS);
+  lay->col[AN_TAB_HEAD] = HEAD_COLS;
+  lay->ncol[AN_TAB_TORQUE] = NCOL(TORQUE_COLS);
+  lay->col[AN_TAB_TORQUE] = TORQUE_COLS;
+  lay->ncol[AN_TAB_FIELDS] = NCOL(FIELDS_COLS);
+  lay->col[AN_TAB_FIELDS] = FIELDS_COLS;
+  lay->ncol[AN_TAB_BODY] = NCOL(BODY_COLS);
+  lay->col[AN_TAB_BODY] = BODY_COLS;
+}
+
+/* body.csv: the sections and fluid coefficients at the nodes. */
+static int body(an_system *s, an_sink *k, char *err, size_t n) {
+  const an_model *m = ((continuous *)s)->m;
+  for (int i = 0; i < m->nnode; i++) {
+    int p = 2 * i;
+    double *r = s->row;
+    const double one[] = {m->X[p], m->b[p], m->c[p], m->rhoA[p]};
+    put(&r, one, 4);
+    put(&r, m->rhoJ + 3 * p, 3);
+    put(&r, m->Cld + 3 * p, 3);
+    put(&r, m->Clm + 2 * p, 2);
+    put(&r, m->Cad1 + p, 1);
+    put(&r, m->Cam1 + p, 1);
+    if (k && k->rows(k, AN_TAB_BODY, 1, s->row, err, n)) return -1;
+  }
+  return 0;
+}
+
+/* One step of instance i (an_step: RK4 of dt, or one dopri5 step). */
+static an_status step(an_system *s, int i, double t_stop) {
+  continuous *c = (continuous *)s;
+  an_status st = an_step(c->m, c->d[i], t_stop);
+  s->t[i] = c->d[i]->t;
+  if (i == SYS_MAIN) s->nstep = c->d[i]->nstep;
+  return st;
+}
+
+/* Both space loops of instance i; NaN anywhere in the fields is a failure. */
+static an_status fields(an_system *s, int i) {
+  continuous *c = (continuous *)s;
+  an_data *d = c->d[i];
+  an_status st = an_fields(c->m, d);
+  if (st) return st;
+  size_t N = (size_t)c->m->nnode;
+  if (!an_all_finite(d->n, 3 * N) || !an_all_finite(d->M, 3 * N) ||
+      !an_all_finite(d->r, 3 * N) || !an_all_finite(d->a_o, 3) || !an_all_finite(d->dw_o, 3) ||
+      !isfinite(d->closure_force) || !isfinite(d->closure_torque) || !isfinite(d->power))
+    return d->status = AN_ERR_NAN;
+  if (i == SYS_MAIN) {
+    s->closure[0] = d->closure_force;
+    s->closure[1] = d->closure_torque;
+  }
+  return AN_OK;
+}
+
+/* The main instance's head state into the side one. */
+static int to_side(an_system *s) {
+  continuous *c = (continuous *)s;
+  if (!c->d[SYS_SIDE] && !(c->d[SYS_SIDE] = an_data_create(c->m))) return -1;
+  an_data *a = c->d[SYS_MAIN], *b = c->d[SYS_SIDE];
+  b->t = a->t;
+  memcpy(b->r_o, a->r_o, sizeof a->r_o);
+  memcpy(b->q_o, a->q_o, sizeof a->q_o);
+  memcpy(b->v_o, a->v_o, sizeof a->v_o);
+  memcpy(b->w_o, a->w_o, sizeof a->w_o);
+  s->t[SYS_SIDE] = a->t;
+  return 0;
+}
+
+/* The rows of instance i at its current state (after fields). */
+static int emit(an_system *s, int i, an_sink *k, int sample, int snap, char *err, size_t n) {
+  continuous *c = (continuous *)s;
+  const an_model *m = c->m;
+  an_data *d = c->d[i];
+  const an_config *cf = &m->cfg;
+  if (sample) {
+    double P[3], H[3], *r = s->row;
+    an_momentum(m, d, P, H);
+    put(&r, &d->t, 1);
+    put(&r, d->r_o, 3);
+    put(&r, d->q_o, 4);
+    put(&r, d->v_o, 3);
+    put(&r, d->w_o, 3);
+    put(&r, P, 3);
+    put(&r, H, 3);
+    put(&r, d->a_o, 3);
+    put(&r, d->dw_o, 3);
+    put(&r, &d->closure_force, 1);
+    put(&r, &d->closure_torque, 1);
+    if (k->rows(k, AN_TAB_HEAD, 1, s->row, err, n)) return -1;
+    for (int j = 0; j < cf->output.nprobes; j++) {
+      double nn[3], M[3], X = cf->output.probes[j];
+      an_probe(m, d, X, nn, M);
+      r = s->row;
+      put(&r, &d->t, 1);
+      put(&r, &X, 1);
+      put(&r, M, 3);
+      put(&r, nn, 3);
+      *r = j;
+      if (k->rows(k, AN_TAB_TORQUE, 1, s->row, err, n)) return -1;
+    }
+  }
+  if (snap)
+    for (int j = 0; j < m->nnode; j++) {
+      double K[3], Kd[3], Kdd[3], *r = s->row;
+      an_gait_point(m, d->work, 2 * j, d->t, K, Kd, Kdd);
+      put(&r, &d->t, 1);
+      put(&r, m->X + 2 * j, 1);
+      put(&r, d->r + 3 * j, 3);
+      put(&r, d->q + 4 * j, 4);
+      put(&r, d->rdot + 3 * j, 3);
+      put(&r, d->omega + 3 * j, 3);
+      put(&r, d->n + 3 * j, 3);
+      put(&r, d->M + 3 * j, 3);
+      put(&r, K, 3);
+      if (k->rows(k, AN_TAB_FIELDS, 1, s->row, err, n)) return -1;
+    }
+  return 0;
+}
+
+/* The main instance's metrics sample. */
+static void metrics(an_system *s, an_metrics *a) {
+  continuous *c = (continuous *)s;
+  an_metrics_sample(a, c->m, c->d[SYS_MAIN]);
+}
+
+/* Sections through each other at the main instance's state. */
+static void check(an_system *s, an_warnings *w) {
+  continuous *c = (continuous *)s;
+  const an_model *m = c->m;
+  an_data *d = c->d[SYS_MAIN];
+  const double *K = ((an_work *)d->work)->K; /* the gait at d->t, after an_fields */
+  double *Kn = s->row;
+  int N = m->nnode;
+  if (N > 256) N = 256; /* the nodes' curvature, at most 256 of them into the scratch */
+  for (int i = 0; i < N; i++) memcpy(Kn + 3 * i, K + 6 * i, 3 * sizeof(double));
+  an_warn_contact(w, m->nnode, m->X, 2, d->r, m->b, m->c, m->nnode <= 256 ? Kn : NULL, d->t);
+}
+
+/* The summary's fields of the continuous run. */
+static void summary(const an_system *s, an_run_summary *sum) {
+  const continuous *c = (const continuous *)s;
+  const an_data *d = c->d[SYS_MAIN];
+  sum->discrete = 0;
+  sum->nodes = c->m->nnode;
+  sum->mass = c->m->mass;
+  sum->t = d->t;
+  sum->steps = d->nstep;
+  memcpy(sum->final_position, d->r_o, sizeof d->r_o);
+  memcpy(sum->final_orientation, d->q_o, sizeof d->q_o);
+}
+
+/* Release the model and the data. */
+static void destroy(an_system *s) {
+  continuous *c = (continuous *)s;
+  an_data_free(c->d[0]);
+  an_data_free(c->d[1]);
+  an_model_free(c->m);
+  free(s->row);
+  free(c);
+}
+
+static const an_system_ops OPS = {layout, body, step, fields, to_side, emit,
+                                  metrics, check, summary, destroy};
+
+/* The continuous system of cfg. */
+an_system *an_system_continuous(const an_config *cfg, char *err, size_t n) {
+  continuous *c = calloc(1, sizeof *c);
+  if (!c) { snprintf(err, n, "out of memory"); return NULL; }
+  c->m = an_model_create(cfg, err, n);
+  if (!c->m) { free(c); return NULL; }
+  c->d[0] = an_data_create(c->m);
+  size_t nrow = 3 * 256 + 64; /* the longest row, and the curvature scratch of check */
+  c->s.row = malloc(sizeof(double) * nrow);
+  if (!c->d[0] || !c->s.row) {
+    snprintf(err, n, "out of memory");
+    c->s.ops = &OPS;
+    destroy(&c->s);
+    return NULL;
+  }
+  c->s.ops = &OPS;
+  c->s.cfg = &c->m->cfg;
+  c->s.adaptive = cfg->numerics.integrator == AN_INT_DOPRI5;
+  c->s.closure[0] = c->s.closure[1] = NAN;
+  return &c->s;
+}

@@ -1,0 +1,82 @@
+/* The simulated system behind the run loop (run.c): the continuous body
+ * (sys_continuous.c) or the vertebra chain (sys_chain.c), one interface.
+ * Each has a main instance, which makes the trajectory on the time grid, and
+ * a side instance, copied from the main one to reach an output time off the
+ * grid without moving the grid. */
+#ifndef AN_RUN_SYSTEM_H
+#define AN_RUN_SYSTEM_H
+
+#include "anguilla.h"
+
+enum { SYS_MAIN = 0, SYS_SIDE = 1 };
+struct an_warnings;
+
+typedef struct an_system an_system;
+typedef struct {
+  /* the tables' columns */
+  void (*layout)(const an_system *s, an_run_layout *lay);
+  /* the body table's rows into the sink */
+  int (*body)(an_system *s, an_sink *k, char *err, size_t n);
+  /* one step of instance i towards t_stop (RK4: of numerics.dt, clipped; or
+   * one accepted adaptive step); afterwards its fields are current */
+  an_status (*step)(an_system *s, int i, double t_stop);
+  /* the fields of instance i at its current state */
+  an_status (*fields)(an_system *s, int i);
+  /* copy the state of the main instance into the side one (allocated on first use) */
+  int (*to_side)(an_system *s);
+  /* rows of instance i: head, torque, joints when sample, fields when snap */
+  int (*emit)(an_system *s, int i, an_sink *k, int sample, int snap, char *err, size_t n);
+  /* the metrics sample of the main instance */
+  void (*metrics)(an_system *s, an_metrics *a);
+  /* warnings of the main instance's current state (interpenetration) */
+  void (*check)(an_system *s, struct an_warnings *w);
+  /* the summary's fields of the main instance */
+  void (*summary)(const an_system *s, an_run_summary *sum);
+  void (*destroy)(an_system *s);
+} an_system_ops;
+
+/* The state shared by both kinds. */
+struct an_system {
+  const an_system_ops *ops;
+  const an_config *cfg; /* the resolved configuration (the model's copy) */
+  double t[2];          /* time of each instance */
+  int nstep;            /* steps of the main instance */
+  double closure[2];    /* main instance: |n(L)|/max|n|, |M(L)|/max|M| (NAN: none) */
+  double *row;          /* scratch for the rows */
+  int adaptive;         /* dopri5: steps land on the output times themselves */
+};
+
+/* A system for configuration cfg, or NULL with a message (bad input). */
+an_system *an_system_continuous(const an_config *cfg, char *err, size_t n);
+an_system *an_system_chain(const an_config *cfg, char *err, size_t n);
+
+/* ------------------------------------------------------------- warnings */
+
+/* Results that are likely wrong, one line each, one per kind. */
+typedef struct an_warnings {
+  int n;
+  char **text;
+  unsigned seen;  /* kinds already reported (AN_WARN_*) */
+  int failed;     /* out of memory */
+} an_warnings;
+
+enum { AN_WARN_CONFIG = 1u, AN_WARN_RESIDUAL = 2u, AN_WARN_NODES = 4u, AN_WARN_DT = 8u,
+       AN_WARN_CONTACT = 16u, AN_WARN_FOLD = 32u };
+
+/* Add a warning of kind (once per kind; kind 0: always). */
+void an_warn(an_warnings *w, unsigned kind, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+/* The warnings the configuration alone gives: too few nodes, too large a dt. */
+void an_warn_numerics(an_warnings *w, const an_config *cfg);
+/* Sections that pass through each other: centres of sections i, j whose arc
+ * distance exceeds 2 (b_i + b_j) closer than b_i + b_j, or a bending radius
+ * below the half-thickness; n sections at X (stride xs), centres r (n x 3),
+ * semi-axes b, c (stride xs), curvature K (n x 3, NULL: not checked), at t. */
+void an_warn_contact(an_warnings *w, int n, const double *X, int xs, const double *r,
+                     const double *b, const double *c, const double *K, double t);
+void an_warnings_free(an_warnings *w);
+
+/* Whether all n values are finite. */
+int an_all_finite(const double *x, size_t n);
+
+#endif

@@ -1,0 +1,88 @@
+/* Warnings of a run (summary.json "warnings", printed on stderr too): results
+ * that are likely wrong although the run ended: too coarse numerics, a tail
+ * residual, a body that passes through itself (docs/reliability.md). */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "system.h"
+
+/* Add one line (kind 0: always; otherwise once per kind). */
+void an_warn(an_warnings *w, unsigned kind, const char *fmt, ...) {
+  if (kind && (w->seen & kind)) return;
+  w->seen |= kind;
+  char buf[512];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  char **t = realloc(w->text, sizeof(char *) * ((size_t)w->n + 1));
+  char *line = strdup(buf);
+  if (!t || !line) {
+    free(line);
+    if (t) w->text = t;
+    w->failed = 1;
+    return;
+  }
+  w->text = t;
+  w->text[w->n++] = line;
+}
+
+/* Too few nodes for converged fields, or a step too large for the gait. */
+void an_warn_numerics(an_warnings *w, const an_config *cfg) {
+  if (!cfg->body.discretization && cfg->numerics.nodes < 9)
+    an_warn(w, AN_WARN_NODES, "numerics.nodes: %d nodes are too few for converged fields "
+            "(at least 9; the default is 81)", cfg->numerics.nodes);
+  double T = cfg->gait.period;
+  if (T > 0 && cfg->numerics.integrator == AN_INT_RK4 && cfg->numerics.dt > T / 10)
+    an_warn(w, AN_WARN_DT, "numerics.dt: %.6g s is more than a tenth of the gait period "
+            "(%.6g s): the motion is not resolved", cfg->numerics.dt, T);
+}
+
+/* Sections through each other: pairs far apart along the body whose centres
+ * are closer than their half-thicknesses, or a bend tighter than them. */
+void an_warn_contact(an_warnings *w, int n, const double *X, int xs, const double *r,
+                     const double *b, const double *c, const double *K, double t) {
+  if (K && !(w->seen & AN_WARN_FOLD))
+    for (int i = 0; i < n; i++) {
+      double bi = b[(size_t)xs * i], ci = c[(size_t)xs * i];
+      /* K3 bends in the plane (t1, t2), half-thickness b; K2 in (t1, t3), c */
+      if (fabs(K[3 * i + 2]) * bi > 1 || fabs(K[3 * i + 1]) * ci > 1) {
+        an_warn(w, AN_WARN_FOLD, "the body folds through itself at X = %.4g m, t = %.6g s: "
+                "a bending radius below the section's half-thickness", X[(size_t)xs * i], t);
+        break;
+      }
+    }
+  if (w->seen & AN_WARN_CONTACT) return;
+  for (int i = 0; i < n; i++) {
+    double Xi = X[(size_t)xs * i], bi = b[(size_t)xs * i];
+    for (int j = i + 1; j < n; j++) {
+      double Xj = X[(size_t)xs * j], bj = b[(size_t)xs * j], reach = bi + bj;
+      if (Xj - Xi <= 2 * reach || !(reach > 0)) continue; /* neighbours along the body */
+      double dx = r[3 * i] - r[3 * j], dy = r[3 * i + 1] - r[3 * j + 1],
+             dz = r[3 * i + 2] - r[3 * j + 2];
+      if (dx * dx + dy * dy + dz * dz < reach * reach) {
+        an_warn(w, AN_WARN_CONTACT, "the body passes through itself: the sections at X = "
+                "%.4g m and X = %.4g m are %.3g m apart at t = %.6g s, less than their "
+                "half-thicknesses %.3g m", Xi, Xj, sqrt(dx * dx + dy * dy + dz * dz), t, reach);
+        return;
+      }
+    }
+  }
+}
+
+/* Release the lines. */
+void an_warnings_free(an_warnings *w) {
+  for (int i = 0; i < w->n; i++) free(w->text[i]);
+  free(w->text);
+  memset(w, 0, sizeof *w);
+}
+
+/* Whether all n values are finite. */
+int an_all_finite(const double *x, size_t n) {
+  for (size_t i = 0; i < n; i++)
+    if (!isfinite(x[i])) return 0;
+  return 1;
+}
