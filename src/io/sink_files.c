@@ -134,11 +134,11 @@ static int files_rows(an_sink *s, an_table k, int nrow, const double *v, char *e
   files_sink *o = (files_sink *)s;
   FILE *f = o->f[k];
   if (o->failed || !f) goto bad;
+  errno = 0;
   for (int i = 0; i < nrow; i++, v += o->ncol[k]) {
     for (int j = 0; j < o->ncol[k]; j++) fprintf(f, j ? ",%.17g" : "%.17g", v[j]);
     fputc('\n', f);
   }
-  errno = 0;
   if (ferror(f)) write_failed(o, k);
   if (!o->failed) return 0;
 bad:

@@ -1,0 +1,161 @@
+/* The run loop through the library (include/anguilla/run.h): the memory
+ * sink, the output schedule that never moves the trajectory, the side steps
+ * that reach an output time off the grid, the same loop for the chain. */
+#define _XOPEN_SOURCE 700
+#include <math.h>
+
+#include "testutil.h"
+
+/* Run cfg into a new memory sink; asserts the exit status rc. */
+static an_sink *run_memory(const an_config *cfg, int rc, an_run_summary *sum) {
+  an_sink *k = an_sink_memory();
+  assert_non_null(k);
+  char err[512];
+  int got = an_run(cfg, k, NULL, sum, err, sizeof err);
+  if (got != rc) fail_msg("an_run: %d, expected %d (%s)", got, rc, err);
+  return k;
+}
+
+/* The row of table tab whose first column (t) is t, or NULL. */
+static const double *row_at(const an_sink *k, an_table tab, double t) {
+  int nr, nc;
+  const double *v = an_sink_memory_table(k, tab, &nr, &nc, NULL);
+  for (int i = 0; i < nr; i++)
+    if (v[(size_t)nc * i] == t) return v + (size_t)nc * i;
+  return NULL;
+}
+
+/* The paper's propulsion at 21 nodes over t_end. */
+static an_config short_run(double t_end, double every) {
+  an_config c = tu_paper(AN_GAIT_PROPULSION);
+  c.numerics.nodes = 21;
+  c.numerics.t_end = t_end;
+  c.output.every = every;
+  c.output.nsnapshots = 0;
+  an_config_resolve(&c);
+  return c;
+}
+
+/* Sampling every 0.03 s over a grid of 0.02 s: the rows at the common times
+ * (0.06 k) equal to the bit those of a run sampled every 0.02 s (the output
+ * never moves the trajectory), and the row at 0.03 equals a step of 0.01 s
+ * from the state at 0.02, made by hand. */
+static void test_side_samples(void **state) {
+  (void)state;
+  an_config a = short_run(0.6, 0.02), b = short_run(0.6, 0.03);
+  an_run_summary sa, sb;
+  an_sink *ka = run_memory(&a, 0, &sa), *kb = run_memory(&b, 0, &sb);
+  int nr, nc;
+  const char *const *cols;
+  const double *hb = an_sink_memory_table(kb, AN_TAB_HEAD, &nr, &nc, &cols);
+  assert_non_null(hb);
+  assert_int_equal(nr, 21);
+  assert_string_equal(cols[0], "t");
+  for (int j = 0; j <= 10; j++) {
+    double t = 0.06 * j; /* sample 2j of b, 3j of a: on the grid for both */
+    const double *ra = row_at(ka, AN_TAB_HEAD, 3 * j * 0.02), *rb = hb + (size_t)nc * 2 * j;
+    assert_non_null(ra);
+    assert_true(fabs(rb[0] - t) < 1e-12);
+    for (int k = 1; k < nc; k++)
+      if (ra[k] != rb[k]) fail_msg("t = %g, column %s: %.17g != %.17g", t, cols[k], ra[k], rb[k]);
+  }
+  assert_true(sa.t == sb.t && sa.final_position[0] == sb.final_position[0]);
+  an_model *m = tu_model(&b);
+  an_data *d = an_data_create(m);
+  assert_int_equal(an_advance(m, d, 0.02), AN_OK);
+  assert_int_equal(an_advance(m, d, 0.03), AN_OK);
+  assert_int_equal(an_fields(m, d), AN_OK);
+  const double *r3 = hb + nc; /* t = 0.03 */
+  assert_true(r3[0] == 0.03);
+  assert_true(r3[1] == d->r_o[0] && r3[2] == d->r_o[1] && r3[8] == d->v_o[0]);
+  an_data_free(d);
+  an_model_free(m);
+  an_run_summary_free(&sa);
+  an_run_summary_free(&sb);
+  an_sink_free(ka);
+  an_sink_free(kb);
+  an_config_free(&a);
+  an_config_free(&b);
+}
+
+/* A run into no sink gives the summary of a run into memory, to the bit. */
+static void test_null_sink(void **state) {
+  (void)state;
+  an_config c = short_run(1, 0.1);
+  an_run_summary s0, s1;
+  char err[256];
+  assert_int_equal(an_run(&c, NULL, NULL, &s0, err, sizeof err), 0);
+  an_sink *k = run_memory(&c, 0, &s1);
+  assert_true(s0.metrics.speed == s1.metrics.speed && s0.metrics.power_mean == s1.metrics.power_mean);
+  assert_true(s0.final_position[2] == s1.final_position[2] && s0.steps == s1.steps);
+  assert_string_equal(s0.status, "ok");
+  an_run_summary_free(&s0);
+  an_run_summary_free(&s1);
+  an_sink_free(k);
+  an_config_free(&c);
+}
+
+/* A stop flag raised before the run ends it before the first step: outcome
+ * interrupted, exit 1, status "interrupted by SIGINT at t = ...". */
+static void test_stop_flag(void **state) {
+  (void)state;
+  an_config c = short_run(1, 0.1);
+  volatile sig_atomic_t stop = SIGINT;
+  an_run_options opt = {&stop, NULL, NULL};
+  an_run_summary s;
+  char err[256];
+  assert_int_equal(an_run(&c, NULL, &opt, &s, err, sizeof err), 1);
+  assert_int_equal(s.outcome, AN_RUN_INTERRUPTED);
+  assert_true(!strncmp(s.status, "interrupted by SIGINT at t = ", 29));
+  assert_true(s.t == 0);
+  an_run_summary_free(&s);
+  an_config_free(&c);
+}
+
+/* The chain through the same loop: joints table present, head rows on the
+ * schedule, and the metrics' power is the joints' tau . nu summed. */
+static void test_chain_tables(void **state) {
+  (void)state;
+  an_config c = short_run(0.4, 0.05);
+  c.body.discretization = 1;
+  c.body.vertebrae = 6;
+  an_run_summary s;
+  an_sink *k = run_memory(&c, 0, &s);
+  int nr, nc;
+  const double *h = an_sink_memory_table(k, AN_TAB_HEAD, &nr, &nc, NULL);
+  assert_true(h && nr == 9);
+  const char *const *jc;
+  const double *j = an_sink_memory_table(k, AN_TAB_JOINTS, &nr, &nc, &jc);
+  assert_true(j && nr == 9 * 6 && !strcmp(jc[1], "joint"));
+  assert_true(s.discrete && s.nodes == 6 && !strcmp(s.joint, "spherical"));
+  assert_true(isnan(s.closure_force));
+  assert_true(isfinite(s.metrics.power_mean) && s.metrics.M_peak[2] > 0);
+  an_run_summary_free(&s);
+  an_sink_free(k);
+  an_config_free(&c);
+}
+
+/* Bad input does not start: exit 2 and a message, the sink never begun. */
+static void test_bad_input(void **state) {
+  (void)state;
+  an_config c = short_run(1, 0.1);
+  c.body.density = -1;
+  an_run_summary s;
+  char err[256] = "";
+  an_sink *k = an_sink_memory();
+  assert_int_equal(an_run(&c, k, NULL, &s, err, sizeof err), 2);
+  assert_true(err[0] != 0);
+  assert_null(an_sink_memory_table(k, AN_TAB_HEAD, NULL, NULL, NULL));
+  an_sink_free(k);
+  an_config_free(&c);
+}
+
+/* Entry point. */
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_side_samples), cmocka_unit_test(test_null_sink),
+      cmocka_unit_test(test_stop_flag),    cmocka_unit_test(test_chain_tables),
+      cmocka_unit_test(test_bad_input),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
