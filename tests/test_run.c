@@ -205,18 +205,28 @@ static void test_discrete_schedule(void **state) {
   csv_free(&fl);
 }
 
-/* 1. dopri5 is not silently replaced by RK4 in a discrete run: refused, exit 2,
- *    the key named, nothing written. */
-static void test_discrete_dopri5_refused(void **state) {
+/* 1. dopri5 is not silently replaced by RK4 in a discrete run: its steps are
+ *    its own (fewer than the 100 of RK4 at dt 0.02 over 2 s), on the schedule. */
+static void test_discrete_dopri5(void **state) {
   fx *f = *state;
-  char out[PATH_LEN];
+  char out[PATH_LEN], p[PATH_LEN];
   in_dir(f, "out", out);
-  const char *extra[] = {DISCRETE, "--set", "numerics.integrator=dopri5", NULL};
+  const char *extra[] = {"--quiet", DISCRETE, "--set", "numerics.integrator=dopri5",
+                         "--set", "numerics.rtol=1e-5", "--set", "numerics.t_end=2",
+                         "--set", "output.every=0.5", NULL};
   result r = run_empty(f, out, extra);
-  assert_int_equal(r.status, 2);
-  if (!strstr(r.err, "numerics.integrator")) fail_msg("stderr: %s", r.err);
-  assert_false(exists(out));
+  if (r.status != 0) fail_msg("exit %d: %s", r.status, r.err);
   result_free(&r);
+  char *js = summary_of(out);
+  double steps = json_number(js, "steps");
+  free(js);
+  print_message("discrete dopri5: %g steps over 2 s\n", steps);
+  assert_true(steps >= 4 && steps < 100);
+  csv h;
+  csv_load(path_join(p, out, "head.csv"), &h);
+  assert_int_equal(h.nrows, 5);
+  for (int i = 0; i < 5; i++) assert_true(csv_at(&h, i, 0) == 0.5 * i);
+  csv_free(&h);
 }
 
 /* 2. A discrete run that blows up says so: exit 1, "failed: ... at t =" on
@@ -433,7 +443,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_write_failure_continuous, setup, teardown),
       cmocka_unit_test_setup_teardown(test_write_failure_discrete, setup, teardown),
       cmocka_unit_test_setup_teardown(test_discrete_schedule, setup, teardown),
-      cmocka_unit_test_setup_teardown(test_discrete_dopri5_refused, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_discrete_dopri5, setup, teardown),
       cmocka_unit_test_setup_teardown(test_discrete_failure_reported, setup, teardown),
       cmocka_unit_test_setup_teardown(test_busy_outdir, setup, teardown),
       cmocka_unit_test_setup_teardown(test_nan_is_failure, setup, teardown),

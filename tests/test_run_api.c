@@ -135,6 +135,66 @@ static void test_chain_tables(void **state) {
   an_config_free(&c);
 }
 
+/* The largest change of the momentum columns Px..Hz of a head table from
+ * their first row, relative to the largest |P| and |H| seen. */
+static double momentum_drift(const an_sink *k) {
+  int nr, nc;
+  const char *const *cols;
+  const double *h = an_sink_memory_table(k, AN_TAB_HEAD, &nr, &nc, &cols);
+  int px = 0;
+  while (px < nc && strcmp(cols[px], "Px")) px++;
+  assert_true(px + 6 <= nc);
+  double d = 0, sP = 1e-300, sH = 1e-300;
+  for (int i = 0; i < nr; i++)
+    for (int j = 0; j < 6; j++) {
+      double x = h[(size_t)nc * i + px + j];
+      if (j < 3) sP = fmax(sP, fabs(x)); else sH = fmax(sH, fabs(x));
+    }
+  for (int i = 0; i < nr; i++)
+    for (int j = 0; j < 6; j++) {
+      double e = fabs(h[(size_t)nc * i + px + j] - h[px + j]) / (j < 3 ? sP : sH);
+      d = fmax(d, e);
+    }
+  return d;
+}
+
+/* dopri5 drives the chain too: in vacuum, with the head free and the joints on
+ * a 3-D gait, the momentum stays at its initial value to the tolerance asked
+ * (rtol 1e-10), and the head ends where a fine RK4 puts it. */
+static void test_chain_dopri5(void **state) {
+  (void)state;
+  an_config c = tu_paper(AN_GAIT_SPIRAL);
+  c.fluid.model = AN_FLUID_VACUUM;
+  c.numerics.t_end = 2;
+  c.output.every = 0.05;
+  c.output.nsnapshots = 0;
+  c.body.discretization = 1;
+  c.body.vertebrae = 8;
+  c.initial.velocity[0] = 0.1;
+  c.initial.angular_velocity[2] = 0.2;
+  c.numerics.integrator = AN_INT_DOPRI5;
+  c.numerics.rtol = 1e-10;
+  c.numerics.atol = 1e-12;
+  an_config_resolve(&c);
+  an_run_summary s5, s4;
+  an_sink *k5 = run_memory(&c, 0, &s5);
+  double drift = momentum_drift(k5);
+  print_message("chain, dopri5 at rtol 1e-10: momentum drift %.3g, %d steps\n", drift, s5.steps);
+  assert_true(drift < 1e-8);
+  c.numerics.integrator = AN_INT_RK4;
+  c.numerics.dt = 0.001;
+  an_sink *k4 = run_memory(&c, 0, &s4);
+  double e = 0;
+  for (int i = 0; i < 3; i++) e = fmax(e, fabs(s5.final_position[i] - s4.final_position[i]));
+  print_message("dopri5 against RK4 at dt 1e-3: head %.3g m apart after 2 s\n", e);
+  assert_true(e < 1e-8);
+  an_run_summary_free(&s5);
+  an_run_summary_free(&s4);
+  an_sink_free(k5);
+  an_sink_free(k4);
+  an_config_free(&c);
+}
+
 /* Bad input does not start: exit 2 and a message, the sink never begun. */
 static void test_bad_input(void **state) {
   (void)state;
@@ -155,7 +215,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_side_samples), cmocka_unit_test(test_null_sink),
       cmocka_unit_test(test_stop_flag),    cmocka_unit_test(test_chain_tables),
-      cmocka_unit_test(test_bad_input),
+      cmocka_unit_test(test_chain_dopri5), cmocka_unit_test(test_bad_input),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -122,6 +122,10 @@ an_status an_chain_direct(const an_chain *ch, an_chain_data *cd, const double *t
 /* One RK4 step of size dt in cd->mode; after it the state's accelerations,
  * torques and wrenches are those of the new state. */
 an_status an_chain_step(const an_chain *ch, an_chain_data *cd, double dt);
+/* One accepted adaptive Dormand-Prince 5(4) step towards t_stop, error per
+ * unit of atol + rtol |y|, first size h0 (later ones as proposed). */
+an_status an_chain_step_dopri5(const an_chain *ch, an_chain_data *cd, double t_stop,
+                               double rtol, double atol, double h0);
 /* Copy the state of src (time, head, joints) into dst and evaluate dst there. */
 an_status an_chain_copy_state(const an_chain *ch, an_chain_data *dst, const an_chain_data *src);
 /* A PD law for ch driving cd (the data whose mode is AN_CHAIN_TORQUE), no

@@ -215,6 +215,7 @@ an_chain_data *an_chain_data_create(const an_chain *ch) {
 void an_chain_data_free(an_chain_data *cd) {
   if (!cd) return;
   free(cd->q); /* the block starts there */
+  if (cd->work) free(((chain_work *)cd->work)->ode.k);
   free(cd->work);
   free(cd);
 }

@@ -399,3 +399,50 @@ an_status an_chain_copy_state(const an_chain *ch, an_chain_data *dst, const an_c
   ((chain_work *)dst->work)->k1_valid = 0;
   return dst->status = evaluate(ch, dst, src->t, NULL);
 }
+
+/* The rate of the chain's state for the adaptive integrator: y loaded into
+ * the data, then the accelerations there. */
+static an_status ode_rate(void *ctx, double t, const double *y, double *dy) {
+  an_chain_data *cd = ctx;
+  const an_chain *ch = ((chain_work *)cd->work)->ch;
+  load_state(ch, cd, y);
+  return evaluate(ch, cd, t, dy);
+}
+
+/* Unit quaternions of a stage state. */
+static void ode_project(void *ctx, double *y) {
+  an_chain_data *cd = ctx;
+  normalize_state(((chain_work *)cd->work)->ch, cd, y);
+}
+
+/* One accepted Dormand-Prince 5(4) step towards t_stop (numerics.rtol, atol);
+ * afterwards the state's accelerations, torques and wrenches are current. */
+an_status an_chain_step_dopri5(const an_chain *ch, an_chain_data *cd, double t_stop,
+                               double rtol, double atol, double h0) {
+  chain_work *wk = cd->work;
+  an_ode *o = &wk->ode;
+  if (!o->k) {
+    o->k = malloc(sizeof(double) * AN_ODE_SCRATCH(wk->ny));
+    if (!o->k) return cd->status = AN_ERR_NAN;
+    o->yt = o->k + 7 * (size_t)wk->ny;
+    o->yn = o->yt + wk->ny;
+    o->rate = ode_rate;
+    o->project = ode_project;
+    o->ctx = cd;
+    o->ny = wk->ny;
+  }
+  wk->ch = ch;
+  o->rtol = rtol;
+  o->atol = atol;
+  double t = cd->t;
+  save_state(ch, cd, wk->y);
+  an_status st = an_ode_dopri5(o, &t, wk->y, t_stop, h0);
+  if (st == AN_OK) {
+    normalize_state(ch, cd, wk->y);
+    load_state(ch, cd, wk->y);
+    st = evaluate(ch, cd, t, NULL);
+    cd->nstep++;
+  }
+  wk->k1_valid = 0;
+  return cd->status = st;
+}

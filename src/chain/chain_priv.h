@@ -11,6 +11,7 @@
 #include "anguilla_chain.h"
 #include "engine.h"
 #include "fluid.h"
+#include "ode.h"
 
 #define NG AN_CHAIN_NG
 #define FINE_NODES 2001 /* nodes of the continuous mesh the vertebrae are integrated on */
@@ -27,6 +28,8 @@ typedef struct {
   double *U, *Dinv, *u;        /* 18, 9, 3 per joint (direct dynamics) */
   double *y, *ys, *k[4];       /* RK4: state, stage state, slopes */
   int ny, k1_valid;
+  an_ode ode;                  /* dopri5: its state, scratch allocated on the first step */
+  const an_chain *ch;          /* the chain, for the ode's rate function */
 } chain_work;
 
 /* ------------------------------------------------------------ small algebra */

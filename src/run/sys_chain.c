@@ -70,11 +70,19 @@ static int body(an_system *s, an_sink *k, char *err, size_t n) {
   return 0;
 }
 
-/* One RK4 step of instance i: dt, or less to land on t_stop; the clock kept on
- * the grid k dt. */
+/* One step of instance i: RK4 of dt, or less to land on t_stop, the clock
+ * kept on the grid k dt; or one accepted dopri5 step. */
 static an_status step(an_system *s, int i, double t_stop) {
   chain_sys *c = (chain_sys *)s;
   an_chain_data *cd = c->cd[i];
+  const an_config *cf = s->cfg;
+  if (s->adaptive) {
+    an_status st = an_chain_step_dopri5(c->ch, cd, t_stop, cf->numerics.rtol,
+                                        cf->numerics.atol, cf->numerics.dt);
+    s->t[i] = cd->t;
+    if (i == SYS_MAIN) s->nstep = cd->nstep;
+    return st;
+  }
   double dt = s->cfg->numerics.dt, h = t_stop - cd->t;
   if (h > dt * (1 - 1e-9)) h = dt; /* a whole step, not one rounded down by an ulp */
   double t1 = cd->t + h;
@@ -263,12 +271,6 @@ an_system *an_system_chain(const an_config *cfg, char *err, size_t n) {
   chain_sys *c = calloc(1, sizeof *c);
   if (!c) { snprintf(err, n, "out of memory"); return NULL; }
   c->s.ops = &OPS;
-  if (cfg->numerics.integrator != AN_INT_RK4) {
-    snprintf(err, n, "numerics.integrator: dopri5 is not available for body.discretization: "
-             "discrete (use rk4)");
-    free(c);
-    return NULL;
-  }
   c->ch = an_chain_create(cfg, cfg->body.vertebrae, (an_joint_kind)cfg->body.joint, err, n);
   if (!c->ch) { free(c); return NULL; }
   c->s.cfg = &c->ch->m->cfg;
@@ -291,5 +293,6 @@ an_system *an_system_chain(const an_config *cfg, char *err, size_t n) {
     c->cb[j] = profile_at(m, m->c, c->Xb[j]);
   }
   c->s.closure[0] = c->s.closure[1] = NAN;
+  c->s.adaptive = cfg->numerics.integrator == AN_INT_DOPRI5;
   return &c->s;
 }
