@@ -1,6 +1,8 @@
-/* Helpers of the command-line suites (test_cli.c, test_cli_errors.c): run
- * the binary, read its CSV and JSON files, check bad-input refusals.  Include
- * after #define _XOPEN_SOURCE 700 (nftw, mkdtemp). */
+/* Helpers of the command-line suites (test_cli.c, test_cli_errors.c,
+ * test_plot.c, test_commands.c, test_reliability.c): run the binary (through
+ * tests/runner.h), read its CSV and JSON files, check bad-input refusals.
+ * Include after #define _XOPEN_SOURCE 700 (nftw, mkdtemp); a suite may
+ * #define SCRATCH_PREFIX first for its own scratch directories. */
 #ifndef AN_CLITEST_H
 #define AN_CLITEST_H
 
@@ -14,10 +16,11 @@
 #include <unistd.h>
 
 #include "testutil.h"
+#include "runner.h"
 
 #define MAX_ARGS 64
 #define PATH_LEN 512
-#define RUN_TIMEOUT_S 60 /* a run that takes longer is killed (SIGALRM) */
+#define RUN_TIMEOUT_S RN_TIMEOUT_S /* a run that takes longer is killed */
 
 /* Overrides that make every example a run of a few milliseconds. */
 __attribute__((unused)) static const char *const FAST[] = {
@@ -44,7 +47,9 @@ __attribute__((unused)) static const char *const BODY_HEADER = "X,b,c,rhoA,rhoJ1
 /* ------------------------------------------------------------- fixtures */
 
 /* the scratch directory of each test: tests/scratch.h */
+#ifndef SCRATCH_PREFIX
 #define SCRATCH_PREFIX "/tmp/anguilla_cli_XXXXXX"
+#endif
 #include "scratch.h"
 
 /* dir/name of the scratch directory into buf. */
@@ -141,6 +146,30 @@ static inline void assert_dir_unchanged(const char *dir, const dir_snap *before)
   snap_free(&now);
 }
 
+/* ------------------------------------------------------------- gnuplot */
+
+/* Whether an executable gnuplot is on PATH. */
+static inline int have_gnuplot(void) {
+  const char *path = getenv("PATH");
+  char dir[PATH_LEN], p[PATH_LEN];
+  for (const char *s = path ? path : ""; *s;) {
+    size_t n = strcspn(s, ":");
+    snprintf(dir, sizeof dir, "%.*s", (int)n, n ? s : ".");
+    int len = snprintf(p, sizeof p, "%s/gnuplot", dir);
+    if (len > 0 && len < (int)sizeof p && !access(p, X_OK)) return 1;
+    s += n + (s[n] == ':');
+  }
+  return 0;
+}
+
+/* Skip the test when gnuplot is not installed. */
+static inline void need_gnuplot(void) {
+  if (!have_gnuplot()) {
+    print_message("gnuplot not on PATH: figure test skipped\n");
+    skip();
+  }
+}
+
 /* ------------------------------------------------------------- processes */
 
 /* A command line for the binary under test. */
@@ -179,38 +208,20 @@ static inline void args_fast(args *a) {
   for (int i = 0; i < NFAST; i++) args_add(a, FAST[i], NULL);
 }
 
-/* Run the command line with stdout and stderr captured in files of the
- * scratch directory; fails the test if the program does not exit normally. */
-static inline result run_args(const fx *f, const args *a) {
-  char po[PATH_LEN], pe[PATH_LEN];
-  in_dir(f, "stdout.txt", po);
-  in_dir(f, "stderr.txt", pe);
-  fflush(stdout);
-  fflush(stderr);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    int fo = open(po, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    int fe = open(pe, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0) _exit(127);
-    close(fo);
-    close(fe);
-    alarm(RUN_TIMEOUT_S);
-    execv(a->v[0], (char *const *)a->v);
-    _exit(127);
-  }
-  int ws;
-  assert_int_equal(waitpid(pid, &ws, 0), pid);
-  result r;
-  r.out = slurp(po, NULL);
-  r.err = slurp(pe, NULL);
-  unlink(po);
-  unlink(pe);
-  if (!WIFEXITED(ws)) fail_msg("%s killed by signal %d; stderr: %s", a->v[0], WTERMSIG(ws), r.err);
-  r.status = WEXITSTATUS(ws);
-  if (r.status == 127) fail_msg("cannot execute %s (set ANGUILLA)", a->v[0]);
+/* Run the command line with PATH replaced by path (NULL: inherited) and
+ * stdout, stderr captured (tests/runner.h); fails the test if the program
+ * does not exit by itself within RUN_TIMEOUT_S. */
+static inline result run_args_path(const fx *f, const args *a, const char *path) {
+  (void)f;
+  rn_cmd c = {a->v, NULL, NULL, NULL, NULL, path, RUN_TIMEOUT_S};
+  rn_result x = rn_run(&c);
+  result r = {rn_exit_code(&x, a->v[0]), x.out, x.err};
   return r;
 }
+
+/* Run the command line with stdout and stderr captured; fails the test if the
+ * program does not exit normally. */
+static inline result run_args(const fx *f, const args *a) { return run_args_path(f, a, NULL); }
 
 /* Release a result. */
 static inline void result_free(result *r) {

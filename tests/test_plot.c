@@ -7,47 +7,17 @@
  * figures are skipped when gnuplot is not installed. */
 #define _XOPEN_SOURCE 700 /* nftw, mkdtemp, setenv */
 
-#include <dirent.h>
-#include <errno.h>
-#include <fcntl.h>
-#include <ftw.h>
-#include <sys/stat.h>
-#include <sys/types.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include "testutil.h"
-
-#define MAX_ARGS 48
-#define PATH_LEN 512
-#define RUN_TIMEOUT_S 60   /* a command that takes longer is killed (SIGALRM) */
 #define MIN_PNG_BYTES 4000 /* a figure with axes, curves and a legend is larger */
+#define SCRATCH_PREFIX "/tmp/anguilla_plot_XXXXXX"
 
-/* Overrides that make a run a few milliseconds long. */
-static const char *const FAST[] = {
-    "--set", "numerics.t_end=1",  "--set", "numerics.nodes=21",
-    "--set", "output.every=0.1",  "--set", "output.snapshots=[0,0.5,1]",
-};
-#define NFAST ((int)(sizeof FAST / sizeof FAST[0]))
+#include "clitest.h"
 
 /* The figures of every run with snapshots and probes. */
 static const char *const FIGURES[] = {"configurations.png", "configurations3d.png", "twist.png",
                                       "twist_head.png",     "torque.png",           "profiles.png"};
 #define NFIGURES ((int)(sizeof FIGURES / sizeof FIGURES[0]))
 
-/* ------------------------------------------------------------- fixtures */
-
-/* the scratch directory of each test: tests/scratch.h */
-#define SCRATCH_PREFIX "/tmp/anguilla_plot_XXXXXX"
-#include "scratch.h"
-
 /* ---------------------------------------------------------------- files */
-
-/* Whether a path exists. */
-static int exists(const char *path) {
-  struct stat st;
-  return stat(path, &st) == 0;
-}
 
 /* Number of entries of a directory whose name ends in suffix ("" for all). */
 static int count_entries(const char *dir, const char *suffix) {
@@ -96,100 +66,10 @@ static void assert_png(const char *dir, const char *name) {
   free(b);
 }
 
-/* Whether an executable gnuplot is on PATH. */
-static int have_gnuplot(void) {
-  const char *path = getenv("PATH");
-  char dir[PATH_LEN], p[PATH_LEN];
-  for (const char *s = path ? path : ""; *s;) {
-    size_t n = strcspn(s, ":");
-    snprintf(dir, sizeof dir, "%.*s", (int)n, n ? s : ".");
-    int len = snprintf(p, sizeof p, "%s/gnuplot", dir);
-    if (len > 0 && len < (int)sizeof p && !access(p, X_OK)) return 1;
-    s += n + (s[n] == ':');
-  }
-  return 0;
-}
-
-/* Skip the test when gnuplot is not installed. */
-static void need_gnuplot(void) {
-  if (!have_gnuplot()) {
-    print_message("gnuplot not on PATH: figure test skipped\n");
-    skip();
-  }
-}
-
 /* ------------------------------------------------------------- processes */
 
-/* A command line for the binary under test. */
-typedef struct {
-  const char *v[MAX_ARGS + 1];
-  int n;
-} args;
-
-/* Exit status and captured output of one run. */
-typedef struct {
-  int status;
-  char *out, *err;
-} result;
-
-/* Start a command line with the binary name and the arguments up to a NULL. */
-static void args_init(args *a, ...) {
-  a->n = 0;
-  a->v[a->n++] = binary();
-  va_list ap;
-  va_start(ap, a);
-  for (const char *s; (s = va_arg(ap, const char *));) {
-    assert_true(a->n < MAX_ARGS);
-    a->v[a->n++] = s;
-  }
-  va_end(ap);
-  a->v[a->n] = NULL;
-}
-
-/* Append the overrides that make a run short. */
-static void args_fast(args *a) {
-  for (int i = 0; i < NFAST; i++) {
-    assert_true(a->n < MAX_ARGS);
-    a->v[a->n++] = FAST[i];
-  }
-  a->v[a->n] = NULL;
-}
-
-/* Run the command line (PATH replaced by path when not NULL) with stdout and
- * stderr captured in the scratch directory; fails unless it exits normally. */
-static result run_args(const fx *f, const args *a, const char *path) {
-  char po[PATH_LEN], pe[PATH_LEN];
-  path_join(po, f->dir, "stdout.txt");
-  path_join(pe, f->dir, "stderr.txt");
-  fflush(stdout);
-  fflush(stderr);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    int fo = open(po, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    int fe = open(pe, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0) _exit(127);
-    if (path && setenv("PATH", path, 1)) _exit(127);
-    alarm(RUN_TIMEOUT_S);
-    execv(a->v[0], (char *const *)a->v);
-    _exit(127);
-  }
-  int ws;
-  assert_int_equal(waitpid(pid, &ws, 0), pid);
-  result r = {0, slurp(po, NULL), slurp(pe, NULL)};
-  unlink(po);
-  unlink(pe);
-  if (!WIFEXITED(ws)) fail_msg("%s killed by signal %d; stderr: %s", a->v[0], WTERMSIG(ws), r.err);
-  r.status = WEXITSTATUS(ws);
-  if (r.status == 127) fail_msg("cannot execute %s (set ANGUILLA)", a->v[0]);
-  return r;
-}
-
-/* Release a result. */
-static void result_free(result *r) {
-  free(r->out);
-  free(r->err);
-}
+/* A command line of the binary: args_init, then the arguments up to a NULL. */
+#define ARGS(a, ...) (args_init(a), args_add(a, __VA_ARGS__))
 
 /* Assert exit status 2 and exactly one line on stderr that contains word. */
 static void assert_one_line_error(const result *r, const char *word) {
@@ -200,44 +80,25 @@ static void assert_one_line_error(const result *r, const char *word) {
   if (!strstr(r->err, word)) fail_msg("stderr does not name '%s': %s", word, r->err);
 }
 
-/* `anguilla run CONFIG -o OUT --quiet` (short) with extra arguments up to a
- * NULL; asserts exit 0. */
-static void run_ok(const fx *f, const char *config, const char *out, ...) {
-  args a;
-  args_init(&a, "run", config, "-o", out, "--quiet", NULL);
-  args_fast(&a);
-  va_list ap;
-  va_start(ap, out);
-  for (const char *s; (s = va_arg(ap, const char *));) {
-    assert_true(a.n < MAX_ARGS);
-    a.v[a.n++] = s;
-  }
-  va_end(ap);
-  a.v[a.n] = NULL;
-  result r = run_args(f, &a, NULL);
-  if (r.status != 0) fail_msg("%s: exit %d, stderr: %s", config, r.status, r.err);
-  result_free(&r);
-}
-
 /* ----------------------------------------------------------------- tests */
 
 /* `anguilla plot --help` exits 0 and describes -o; `anguilla --help` names plot. */
 static void test_plot_help(void **state) {
   fx *f = *state;
   args a;
-  args_init(&a, "plot", "--help", NULL);
-  result r = run_args(f, &a, NULL);
+  ARGS(&a, "plot", "--help", NULL);
+  result r = run_args(f, &a);
   assert_int_equal(r.status, 0);
   assert_non_null(strstr(r.out, "usage: anguilla plot"));
   assert_non_null(strstr(r.out, "-o"));
   result_free(&r);
-  args_init(&a, "--help", NULL);
-  r = run_args(f, &a, NULL);
+  ARGS(&a, "--help", NULL);
+  r = run_args(f, &a);
   assert_int_equal(r.status, 0);
   assert_non_null(strstr(r.out, "plot"));
   result_free(&r);
-  args_init(&a, "run", "--help", NULL);
-  r = run_args(f, &a, NULL);
+  ARGS(&a, "run", "--help", NULL);
+  r = run_args(f, &a);
   assert_int_equal(r.status, 0);
   assert_non_null(strstr(r.out, "--plot"));
   result_free(&r);
@@ -283,8 +144,8 @@ static void test_plot_figdir(void **state) {
   run_ok(f, "examples/turning.yaml", out, NULL);
   int before = count_entries(out, "");
   args a;
-  args_init(&a, "plot", out, "-o", fig, NULL);
-  result r = run_args(f, &a, NULL);
+  ARGS(&a, "plot", out, "-o", fig, NULL);
+  result r = run_args(f, &a);
   if (r.status != 0) fail_msg("exit %d, stderr: %s", r.status, r.err);
   assert_non_null(strstr(r.out, "profiles.png"));
   result_free(&r);
@@ -299,12 +160,12 @@ static void test_plot_missing_dir(void **state) {
   char out[PATH_LEN];
   path_join(out, f->dir, "nothing-here");
   args a;
-  args_init(&a, "plot", out, NULL);
-  result r = run_args(f, &a, NULL);
+  ARGS(&a, "plot", out, NULL);
+  result r = run_args(f, &a);
   assert_one_line_error(&r, out);
   result_free(&r);
-  args_init(&a, "plot", NULL);
-  r = run_args(f, &a, NULL);
+  ARGS(&a, "plot", NULL);
+  r = run_args(f, &a);
   assert_one_line_error(&r, "plot");
   result_free(&r);
 }
@@ -329,27 +190,27 @@ static void test_plot_bad_files(void **state) {
   path_join(out, f->dir, "out");
   run_ok(f, "examples/propulsion.yaml", out, NULL);
   args a;
-  args_init(&a, "plot", out, NULL);
+  ARGS(&a, "plot", out, NULL);
 
   replace_line(path_join(p, out, "head.csv"), 4, "0.2,1,2,x");
-  result r = run_args(f, &a, NULL);
+  result r = run_args(f, &a);
   assert_one_line_error(&r, "head.csv:4");
   result_free(&r);
 
   unlink(path_join(p, out, "head.csv"));
-  r = run_args(f, &a, NULL);
+  r = run_args(f, &a);
   assert_one_line_error(&r, "head.csv");
   result_free(&r);
 
   run_ok(f, "examples/propulsion.yaml", out, NULL);
   replace_line(path_join(p, out, "torque.csv"), 3, "0.1,1,abc,0,0,0,0,0,0");
-  r = run_args(f, &a, NULL);
+  r = run_args(f, &a);
   assert_one_line_error(&r, "torque.csv:3");
   result_free(&r);
 
   run_ok(f, "examples/propulsion.yaml", out, NULL);
   replace_line(path_join(p, out, "fields.csv"), 1, "t,X,x,y");
-  r = run_args(f, &a, NULL);
+  r = run_args(f, &a);
   assert_one_line_error(&r, "fields.csv");
   result_free(&r);
   assert_int_equal(count_entries(out, ".png"), 0);
@@ -367,14 +228,14 @@ static void test_no_gnuplot(void **state) {
   assert_int_equal(mkdir(empty, 0755), 0);
   run_ok(f, "examples/spiral.yaml", out, NULL);
   args a;
-  args_init(&a, "plot", out, NULL);
-  result r = run_args(f, &a, empty);
+  ARGS(&a, "plot", out, NULL);
+  result r = run_args_path(f, &a, empty);
   assert_one_line_error(&r, "gnuplot");
   result_free(&r);
   assert_int_equal(count_entries(out, ".png"), 0);
-  args_init(&a, "run", "examples/spiral.yaml", "-o", none, "--plot", NULL);
+  ARGS(&a, "run", "examples/spiral.yaml", "-o", none, "--plot", NULL);
   args_fast(&a);
-  r = run_args(f, &a, empty);
+  r = run_args_path(f, &a, empty);
   assert_one_line_error(&r, "gnuplot");
   result_free(&r);
   assert_false(exists(none));

@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include "testutil.h"
+#include "runner.h"
 
 #define PATH_LEN 512
 #define MAX_ARGS 48
@@ -41,22 +42,14 @@ static long file_size(const char *path) {
   return stat(path, &st) == 0 ? (long)st.st_size : -1;
 }
 
-/* Sleep for ms milliseconds. */
-static void sleep_ms(int ms) {
-  struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
-  nanosleep(&ts, NULL);
-}
-
 /* ------------------------------------------------------------- processes */
 
 /* Start `anguilla run ARGV...` (argv NULL-terminated) in folder cwd (NULL:
  * this one) with stdout and stderr in files of dir; returns the child's pid. */
 static pid_t spawn(const char *dir, const char *cwd, const char *const *argv) {
   const char *v[MAX_ARGS + 2];
-  char bin[PATH_MAX];
   int n = 0;
-  if (!realpath(binary(), bin)) fail_msg("cannot find %s (set ANGUILLA)", binary());
-  v[n++] = bin;
+  v[n++] = binary();
   v[n++] = "run";
   for (; *argv; argv++) {
     assert_true(n < MAX_ARGS);
@@ -64,43 +57,16 @@ static pid_t spawn(const char *dir, const char *cwd, const char *const *argv) {
   }
   v[n] = NULL;
   char po[PATH_LEN], pe[PATH_LEN];
-  path_join(po, dir, "stdout.txt");
-  path_join(pe, dir, "stderr.txt");
-  fflush(stdout);
-  fflush(stderr);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    int fo = open(po, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    int fe = open(pe, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0) _exit(127);
-    close(fo);
-    close(fe);
-    if (cwd && chdir(cwd)) _exit(127);
-    execv(v[0], (char *const *)v);
-    _exit(127);
-  }
-  return pid;
+  rn_cmd c = {v, cwd, NULL, path_join(po, dir, "stdout.txt"), path_join(pe, dir, "stderr.txt"),
+              NULL, WAIT_S};
+  return rn_start(&c);
 }
 
 /* Wait for the child at most WAIT_S seconds (then kill it and fail); its
  * exit status, failing the test unless it exited normally. */
 static int wait_exit(pid_t pid) {
-  int ws = 0;
-  for (int ms = 0;; ms += 10) {
-    pid_t r = waitpid(pid, &ws, WNOHANG);
-    if (r == pid) break;
-    assert_int_equal(r, 0);
-    if (ms >= 1000 * WAIT_S) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &ws, 0);
-      fail_msg("the run did not end within %d s", WAIT_S);
-    }
-    sleep_ms(10);
-  }
-  if (!WIFEXITED(ws)) fail_msg("the run was killed by signal %d", WTERMSIG(ws));
-  if (WEXITSTATUS(ws) == 127) fail_msg("cannot execute %s (set ANGUILLA)", binary());
-  return WEXITSTATUS(ws);
+  rn_result r = rn_wait(pid, WAIT_S);
+  return rn_exit_code(&r, "the run");
 }
 
 /* Run in folder cwd (NULL: this one) to the end; the exit status, with
@@ -247,13 +213,13 @@ static void check_interrupt(const fx *f, int sig, const char *name) {
   pid_t pid = spawn(f->dir, NULL, argv);
   for (int ms = 0; file_size(tmp) < GROWN_BYTES; ms += 5) {
     int ws;
-    if (waitpid(pid, &ws, WNOHANG) == pid) fail_msg("the run ended before the signal");
+    if (rn_ended(pid, &ws)) fail_msg("the run ended before the signal");
     if (ms > 1000 * WAIT_S) {
       kill(pid, SIGKILL);
-      waitpid(pid, &ws, 0);
+      rn_wait(pid, 0);
       fail_msg("%s did not grow within %d s", tmp, WAIT_S);
     }
-    sleep_ms(5);
+    rn_sleep_ms(5);
   }
   assert_int_equal(kill(pid, sig), 0);
   int rc = wait_exit(pid);
