@@ -5,6 +5,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,28 +16,47 @@
 #include "coefficients.h"
 #include "plot.h"
 
+#define NANGLE 91        /* alpha = 0, 1, ..., 90 deg */
+#define SPEED_MIN 1e-6   /* the accepted --speed range, m/s: C_d, C_l do not depend on */
+#define SPEED_MAX 1e6    /* it (F is quadratic in v); outside, v^2 under- or overflows */
+
 const char *const COEFFICIENTS_HELP =
     "usage: anguilla coefficients CONFIG.yaml [-o OUTDIR] [--set KEY=VALUE]... [--speed V]\n\n"
     "  The drag and lift of the configuration's body, rigid and straight, held in a\n"
     "  steady flow of speed V (default 1 m/s) at angle of attack alpha = 0..90 deg:\n"
-    "  F = -Cd v^2 E1 - Cl v^2 E3 (the seed's Fig. 2).  Writes OUTDIR/coefficients.csv\n"
-    "  (alpha_deg, Cd, Cl of the slice model, and Cd_nose, Cl_nose with the nose drag)\n"
-    "  and OUTDIR/coefficients.png (default OUTDIR: out).\n";
+    "  F = -Cd v^2 E1 - Cl v^2 E3 (the seed's Fig. 2), V in [1e-6, 1e6] m/s.  Writes\n"
+    "  OUTDIR/coefficients.csv (alpha_deg, Cd, Cl of the slice model, and Cd_nose,\n"
+    "  Cl_nose with the nose drag) and OUTDIR/coefficients.png (default OUTDIR: out).\n"
+    "  fluid.model: vacuum gives every coefficient 0, with a note.  Exit status: 0\n"
+    "  done (no gnuplot: the CSV alone, with a note), 1 a file could not be written,\n"
+    "  2 bad input (nothing written) or gnuplot failed (the CSV kept).\n";
+
+/* The coefficients -F/v^2 at the NANGLE angles, slices alone and with the nose
+ * drag, into c[k] = {Cd, Cl, Cd_nose, Cl_nose}; 0, or -1 when one is not finite. */
+static int compute(const an_model *m, double v, double c[NANGLE][4]) {
+  for (int k = 0; k < NANGLE; k++) {
+    double al = k * M_PI / 180, F[3], Fn[3];
+    an_steady_force(m, v, al, 0, F);
+    an_steady_force(m, v, al, 1, Fn);
+    const double x[4] = {-F[0], -F[2], -Fn[0], -Fn[2]};
+    for (int j = 0; j < 4; j++) {
+      c[k][j] = x[j] / (v * v);
+      if (!isfinite(x[j]) || !isfinite(c[k][j])) return -1;
+    }
+  }
+  return 0;
+}
 
 /* Write the CSV of the coefficients under a temporary name, then rename it. */
-static int write_csv(const an_model *m, double v, const char *path) {
+static int write_csv(const double c[NANGLE][4], const char *path) {
   char tmp[4300];
   snprintf(tmp, sizeof tmp, "%s.tmp", path);
   FILE *f = fopen(tmp, "w");
   if (!f) return -1;
   fprintf(f, "alpha_deg,alpha,Cd,Cl,Cd_nose,Cl_nose\n");
-  for (int k = 0; k <= 90; k++) {
-    double al = k * M_PI / 180, F[3], Fn[3];
-    an_steady_force(m, v, al, 0, F);
-    an_steady_force(m, v, al, 1, Fn);
-    fprintf(f, "%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, al, -F[0] / (v * v), -F[2] / (v * v),
-            -Fn[0] / (v * v), -Fn[2] / (v * v));
-  }
+  for (int k = 0; k < NANGLE; k++)
+    fprintf(f, "%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, k * M_PI / 180, c[k][0], c[k][1], c[k][2],
+            c[k][3]);
   int bad = ferror(f);
   if (fclose(f) || bad || rename(tmp, path)) {
     remove(tmp);
@@ -45,117 +65,167 @@ static int write_csv(const an_model *m, double v, const char *path) {
   return 0;
 }
 
-/* Draw coefficients.png from the CSV with gnuplot (temporary name, renamed). */
-static int draw_png(const char *csv, const char *png, double v) {
-  char tmp[4300];
-  snprintf(tmp, sizeof tmp, "%s.tmp.png", png);
-  FILE *gp = popen("gnuplot", "w");
+/* Write the gnuplot script of coefficients.png into the work directory (the
+ * CSV one folder up). */
+static int write_script(const char *work, double v, int vacuum) {
+  char p[4300];
+  snprintf(p, sizeof p, "%s/coefficients.gp", work);
+  FILE *gp = fopen(p, "w");
   if (!gp) return -1;
   fprintf(gp,
-          "set terminal pngcairo size 800,500 font ',10'\nset output '%s'\n"
+          "set terminal pngcairo size 800,500 font ',10'\nset output 'coefficients.png'\n"
           "set datafile separator ','\nset key bottom left box opaque\nset grid\n"
-          "set title 'Drag and lift of the rigid straight body in a steady flow of %g m/s "
+          "set title 'Drag and lift of the rigid straight body in a steady flow of %g m/s%s "
           "(Fig. 2): F = -C_d v^2 E1 - C_l v^2 E3'\n"
           "set xlabel 'angle of attack alpha [deg]'\nset ylabel 'coefficient [kg/m]'\n"
-          "set xrange [0:90]\n"
-          "plot '%s' using 1:3 with lines lw 2 title 'C_d (slices)', "
+          "set xrange [0:90]\n%s"
+          "plot '../coefficients.csv' using 1:3 with lines lw 2 title 'C_d (slices)', "
           "'' using 1:4 with lines lw 2 title 'C_l (slices)', "
           "'' using 1:5 with lines dt 2 title 'C_d with the nose drag', "
           "'' using 1:6 with lines dt 2 title 'C_l with the nose drag'\n"
           "set output\n",
-          tmp, v, csv);
-  if (pclose(gp) != 0 || rename(tmp, png)) {
-    remove(tmp);
-    return -1;
+          v, vacuum ? ", fluid.model vacuum: no water force" : "", vacuum ? "set yrange [-1:1]\n" : "");
+  int bad = ferror(gp);
+  return fclose(gp) || bad ? -1 : 0;
+}
+
+/* Draw outdir/coefficients.png with gnuplot in a hidden work directory, then
+ * rename it into place; 0, or -1 with one line in err. */
+static int draw_png(const char *outdir, double v, int vacuum, char *err, size_t errlen) {
+  char work[4200], src[4300], png[4300];
+  if (plot_work_dir(outdir, "coef", work, sizeof work, err, errlen)) return -1;
+  snprintf(src, sizeof src, "%s/coefficients.png", work);
+  snprintf(png, sizeof png, "%s/coefficients.png", outdir);
+  int rc = 0;
+  if (write_script(work, v, vacuum)) {
+    snprintf(err, errlen, "%s: cannot write the gnuplot script: %s", work, strerror(errno));
+    rc = -1;
+  }
+  if (!rc) rc = plot_gnuplot(work, "coefficients.gp", png, err, errlen);
+  struct stat st;
+  if (!rc && (stat(src, &st) || st.st_size == 0)) {
+    snprintf(err, errlen, "%s: gnuplot wrote no figure", png);
+    rc = -1;
+  }
+  if (!rc && rename(src, png)) {
+    snprintf(err, errlen, "%s: %s", png, strerror(errno));
+    rc = -1;
+  }
+  plot_remove_work(work);
+  return rc;
+}
+
+/* The options of the command. */
+typedef struct {
+  const char *cfg_path, *outdir;
+  char **sets;
+  int nset;
+  double v;
+} coef_args;
+
+/* Parse the arguments into o; -1 to exit 0 (help printed), 0 to go on, 2 bad
+ * (one line printed). */
+static int parse(int argc, char **argv, coef_args *o) {
+  for (int i = 0; i < argc; i++) {
+    const char *a = argv[i];
+    if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+      fputs(COEFFICIENTS_HELP, stdout);
+      return -1;
+    }
+    int needs = !strcmp(a, "-o") || !strcmp(a, "--out") || !strcmp(a, "--set") ||
+                !strcmp(a, "--speed");
+    if (needs && i + 1 >= argc) {
+      fprintf(stderr, "anguilla coefficients: %s needs a value (anguilla coefficients --help)\n", a);
+      return 2;
+    }
+    if (!strcmp(a, "-o") || !strcmp(a, "--out")) o->outdir = argv[++i];
+    else if (!strcmp(a, "--set")) o->sets[o->nset++] = argv[++i];
+    else if (!strcmp(a, "--speed")) {
+      char *end;
+      o->v = strtod(argv[++i], &end);
+      if (end == argv[i] || *end || !(o->v >= SPEED_MIN && o->v <= SPEED_MAX)) {
+        fprintf(stderr, "anguilla coefficients: --speed: expected a speed in [%g, %g] m/s, got '%s'\n",
+                SPEED_MIN, SPEED_MAX, argv[i]);
+        return 2;
+      }
+    } else if (a[0] == '-' && a[1]) {
+      fprintf(stderr, "anguilla coefficients: unknown option '%s' (anguilla coefficients --help)\n", a);
+      return 2;
+    } else if (!o->cfg_path) o->cfg_path = a;
+    else {
+      fprintf(stderr, "anguilla coefficients: one configuration only, got '%s' too\n", a);
+      return 2;
+    }
+  }
+  if (!o->cfg_path) {
+    fprintf(stderr, "anguilla coefficients: no configuration file (anguilla coefficients --help)\n");
+    return 2;
+  }
+  return 0;
+}
+
+/* The model of the configuration and its coefficients into c; 0, or 2 with
+ * one line printed (bad input). */
+static int coefficients_of(const coef_args *o, double c[NANGLE][4], int *vacuum) {
+  an_config cfg;
+  char err[1024];
+  if (an_config_load(&cfg, o->cfg_path, o->nset, o->sets, err, sizeof err)) {
+    fprintf(stderr, "%s\n", err);
+    return 2;
+  }
+  an_config_resolve(&cfg);
+  *vacuum = cfg.fluid.model == AN_FLUID_VACUUM;
+  double rho = cfg.fluid.density;
+  an_model *m = an_model_create(&cfg, err, sizeof err);
+  an_config_free(&cfg);
+  if (!m) {
+    fprintf(stderr, "%s: %s\n", o->cfg_path, err);
+    return 2;
+  }
+  int bad = compute(m, o->v, c);
+  an_model_free(m);
+  if (bad) {
+    fprintf(stderr, "%s: the water force at --speed %g m/s overflows (fluid.density = %g kg/m^3): "
+            "not a finite number\n", o->cfg_path, o->v, rho);
+    return 2;
   }
   return 0;
 }
 
 /* `anguilla coefficients`: argv holds the arguments after the command name. */
 int coefficients_command(int argc, char **argv) {
-  const char *cfg_path = NULL, *outdir = "out";
-  char **sets = calloc((size_t)argc + 1, sizeof(char *));
-  int nset = 0;
-  double v = 1.0;
-  for (int i = 0; i < argc; i++) {
-    const char *a = argv[i];
-    if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-      fputs(COEFFICIENTS_HELP, stdout);
-      free(sets);
-      return 0;
-    }
-    int needs = !strcmp(a, "-o") || !strcmp(a, "--out") || !strcmp(a, "--set") ||
-                !strcmp(a, "--speed");
-    if (needs && i + 1 >= argc) {
-      fprintf(stderr, "anguilla coefficients: %s needs a value (anguilla coefficients --help)\n", a);
-      free(sets);
-      return 2;
-    }
-    if (!strcmp(a, "-o") || !strcmp(a, "--out")) outdir = argv[++i];
-    else if (!strcmp(a, "--set")) sets[nset++] = argv[++i];
-    else if (!strcmp(a, "--speed")) {
-      char *end;
-      v = strtod(argv[++i], &end);
-      if (*end || !(v > 0) || !isfinite(v)) {
-        fprintf(stderr, "anguilla coefficients: --speed: expected a number > 0, got '%s'\n", argv[i]);
-        free(sets);
-        return 2;
-      }
-    } else if (a[0] == '-' && a[1]) {
-      fprintf(stderr, "anguilla coefficients: unknown option '%s' (anguilla coefficients --help)\n", a);
-      free(sets);
-      return 2;
-    } else if (!cfg_path) cfg_path = a;
-    else {
-      fprintf(stderr, "anguilla coefficients: one configuration only, got '%s' too\n", a);
-      free(sets);
-      return 2;
-    }
-  }
-  if (!cfg_path) {
-    fprintf(stderr, "anguilla coefficients: no configuration file (anguilla coefficients --help)\n");
-    free(sets);
+  coef_args o = {NULL, "out", calloc((size_t)argc + 1, sizeof(char *)), 0, 1.0};
+  if (!o.sets) {
+    fprintf(stderr, "anguilla coefficients: out of memory\n");
     return 2;
   }
-  an_config cfg;
-  char err[1024];
-  int rc = an_config_load(&cfg, cfg_path, nset, sets, err, sizeof err);
-  free(sets);
-  if (rc) {
-    fprintf(stderr, "%s\n", err);
+  static double c[NANGLE][4];
+  int vacuum = 0, rc = parse(argc, argv, &o);
+  if (!rc) rc = coefficients_of(&o, c, &vacuum);
+  free(o.sets);
+  if (rc) return rc < 0 ? 0 : rc;
+  char err[4400], csv[4200];
+  if (plot_make_dirs(o.outdir, err, sizeof err)) {
+    fprintf(stderr, "anguilla coefficients: %s\n", err);
     return 2;
   }
-  cfg.fluid.model = AN_FLUID_MORISON; /* the coefficients are the water's */
-  an_config_resolve(&cfg);
-  an_model *m = an_model_create(&cfg, err, sizeof err);
-  an_config_free(&cfg);
-  if (!m) {
-    fprintf(stderr, "%s: %s\n", cfg_path, err);
-    return 2;
-  }
-  if (mkdir(outdir, 0777) && errno != EEXIST) {
-    fprintf(stderr, "anguilla: %s: cannot create the output directory: %s\n", outdir, strerror(errno));
-    an_model_free(m);
-    return 2;
-  }
-  char csv[4200], png[4200];
-  snprintf(csv, sizeof csv, "%s/coefficients.csv", outdir);
-  snprintf(png, sizeof png, "%s/coefficients.png", outdir);
-  rc = write_csv(m, v, csv);
-  an_model_free(m);
-  if (rc) {
-    fprintf(stderr, "anguilla: %s: cannot write: %s\n", csv, strerror(errno));
+  snprintf(csv, sizeof csv, "%s/coefficients.csv", o.outdir);
+  if (write_csv(c, csv)) {
+    fprintf(stderr, "anguilla coefficients: %s: cannot write: %s\n", csv, strerror(errno));
     return 1;
   }
   printf("anguilla: %s\n", csv);
+  if (vacuum)
+    fprintf(stderr, "anguilla coefficients: note: fluid.model is vacuum: no water force, every "
+                    "coefficient is 0\n");
   if (plot_check_gnuplot(err, sizeof err)) {
-    fprintf(stderr, "anguilla: %s (no coefficients.png)\n", err);
+    fprintf(stderr, "anguilla coefficients: %s (no coefficients.png)\n", err);
     return 0;
   }
-  if (draw_png(csv, png, v)) {
-    fprintf(stderr, "anguilla: %s: gnuplot failed\n", png);
-    return 1;
+  if (draw_png(o.outdir, o.v, vacuum, err, sizeof err)) {
+    fprintf(stderr, "anguilla coefficients: %s (%s kept)\n", err, csv);
+    return 2;
   }
-  printf("anguilla: %s\n", png);
+  printf("anguilla: %s/coefficients.png\n", o.outdir);
   return 0;
 }

@@ -2,9 +2,10 @@
  *
  * The six files of OUTDIR are read and checked first (a bad one stops
  * everything with one line naming it).  The columns gnuplot draws are then
- * written as plain data files, next to one gnuplot script, into a hidden work
- * directory inside FIGDIR; gnuplot runs there, and each figure is renamed
- * into FIGDIR once all of them are drawn (same file system: atomic). */
+ * written as plain data files, next to one gnuplot script per figure, into a
+ * hidden work directory inside FIGDIR; one gnuplot child per figure runs there
+ * with a time limit (app/gnuplot.c), and each figure is renamed into FIGDIR
+ * once all of them are drawn (same file system: atomic). */
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -22,8 +23,6 @@
 #include "plot.h"
 #include "plot_data.h"
 #define MAX_FIGS 16
-#define SCRIPT "plot.gp"
-#define LOG "gnuplot.log"
 
 const char *const PLOT_HELP =
     "usage: anguilla plot OUTDIR [-o FIGDIR] [--quiet]\n\n"
@@ -485,7 +484,45 @@ static void fig_momentum(FILE *gp, fig_list *figs, const run_data *r) {
   fig_end(gp);
 }
 
-/* Write the data files and the gnuplot script of every figure into work. */
+/* The figures anguilla plot can draw. */
+enum { FIG_TOP, FIG_SIDE, FIG_3D, FIG_TWIST, FIG_TWIST_HEAD, FIG_TORQUE, FIG_PROFILES,
+       FIG_MOMENTUM };
+
+/* Write the gnuplot commands of figure which. */
+static void fig_draw(FILE *gp, fig_list *figs, const run_data *r, int which) {
+  switch (which) {
+    case FIG_TOP: fig_plane(gp, figs, r, 1); break;
+    case FIG_SIDE: fig_plane(gp, figs, r, 2); break;
+    case FIG_3D: fig_3d(gp, figs, r); break;
+    case FIG_TWIST: fig_twist(gp, figs, r, 0); break;
+    case FIG_TWIST_HEAD: fig_twist(gp, figs, r, 1); break;
+    case FIG_TORQUE: fig_torque(gp, figs, r); break;
+    case FIG_PROFILES: fig_profiles(gp, figs, r); break;
+    default: fig_momentum(gp, figs, r); break;
+  }
+}
+
+/* The figures the run's files make, in order, into which; their number. */
+static int choose_figures(const run_data *r, int *which) {
+  int n = 0, snaps = r->nshown > 0;
+  if (snaps) which[n++] = FIG_TOP;
+  if (snaps && r->side) which[n++] = FIG_SIDE;
+  if (snaps) which[n++] = FIG_3D;
+  which[n++] = FIG_TWIST;
+  which[n++] = FIG_TWIST_HEAD;
+  if (r->nprobe) which[n++] = FIG_TORQUE;
+  if (snaps) which[n++] = FIG_PROFILES;
+  if (r->cfg.fluid.model == AN_FLUID_VACUUM) which[n++] = FIG_MOMENTUM;
+  return n;
+}
+
+/* The name of the script of the k-th figure into buf (32 bytes). */
+static const char *script_name(int k, char *buf) {
+  snprintf(buf, 32, "figure%02d.gp", k);
+  return buf;
+}
+
+/* Write the data files and one gnuplot script per figure into work. */
 static int write_work(const char *work, const run_data *r, fig_list *figs, char *err,
                       size_t errlen) {
   int snaps = r->nshown > 0;
@@ -495,111 +532,24 @@ static int write_work(const char *work, const run_data *r, fig_list *figs, char 
       (snaps && r->side && write_data(work, "outline_xz.dat", r, write_outline_xz, err, errlen)) ||
       (r->nprobe && write_data(work, "torque.dat", r, write_torque, err, errlen)))
     return -1;
-  char p[PATHLEN];
-  FILE *gp = fopen(plot_join(p, work, SCRIPT), "w");
-  if (!gp) return plot_fail(err, errlen, "%s: %s", p, strerror(errno));
-  fputs("# anguilla plot: the figures of one run (data files in this directory)\n"
-        "set encoding utf8\n"
-        "TERM = strstrt(GPVAL_TERMINALS, 'pngcairo') > 0 ? "
-        "\"pngcairo enhanced font 'DejaVu Sans,10'\" : 'png enhanced'\n", gp);
+  int which[MAX_FIGS], n = choose_figures(r, which);
   figs->n = 0;
-  if (snaps) {
-    fig_plane(gp, figs, r, 1);
-    if (r->side) fig_plane(gp, figs, r, 2);
-    fig_3d(gp, figs, r);
+  for (int k = 0; k < n; k++) {
+    char p[PATHLEN], name[32];
+    FILE *gp = fopen(plot_join(p, work, script_name(k, name)), "w");
+    if (!gp) return plot_fail(err, errlen, "%s: %s", p, strerror(errno));
+    fputs("# anguilla plot: one figure of a run (data files in this directory)\n"
+          "set encoding utf8\n"
+          "TERM = strstrt(GPVAL_TERMINALS, 'pngcairo') > 0 ? "
+          "\"pngcairo enhanced font 'DejaVu Sans,10'\" : 'png enhanced'\n", gp);
+    fig_draw(gp, figs, r, which[k]);
+    int bad = ferror(gp);
+    if (fclose(gp) || bad) return plot_fail(err, errlen, "%s: write error", p);
   }
-  fig_twist(gp, figs, r, 0);
-  fig_twist(gp, figs, r, 1);
-  if (r->nprobe) fig_torque(gp, figs, r);
-  if (snaps) fig_profiles(gp, figs, r);
-  if (r->cfg.fluid.model == AN_FLUID_VACUUM) fig_momentum(gp, figs, r);
-  int bad = ferror(gp);
-  if (fclose(gp) || bad) return plot_fail(err, errlen, "%s: write error", p);
   return 0;
-}
-
-/* ------------------------------------------------------------ gnuplot */
-
-/* 0 when an executable gnuplot is on PATH, else -1 with a message (plot.h). */
-int plot_check_gnuplot(char *err, size_t errlen) {
-  const char *path = getenv("PATH");
-  char dir[PATHLEN], p[PATHLEN];
-  for (const char *s = path ? path : ""; *s;) {
-    size_t n = strcspn(s, ":");
-    snprintf(dir, sizeof dir, "%.*s", (int)n, n ? s : ".");
-    if (!access(plot_join(p, dir, "gnuplot"), X_OK)) return 0;
-    s += n + (s[n] == ':');
-  }
-  return plot_fail(err, errlen, "gnuplot not found on PATH (install it: apt-get install gnuplot-nox, "
-                           "or sh scripts/install-deps.sh)");
-}
-
-/* The last non-empty line of work/gnuplot.log into buf. */
-static void last_log_line(const char *work, char *buf, size_t n) {
-  char p[PATHLEN], line[512];
-  snprintf(buf, n, "no message");
-  FILE *f = fopen(plot_join(p, work, LOG), "r");
-  if (!f) return;
-  while (fgets(line, sizeof line, f)) {
-    line[strcspn(line, "\r\n")] = '\0';
-    if (line[strspn(line, " \t^")]) snprintf(buf, n, "%s", line);
-  }
-  fclose(f);
-}
-
-/* Run gnuplot on the script in the work directory; 0 when it succeeded. */
-static int run_gnuplot(const char *work, char *err, size_t errlen) {
-  fflush(stdout);
-  fflush(stderr);
-  pid_t pid = fork();
-  if (pid < 0) return plot_fail(err, errlen, "cannot start gnuplot: %s", strerror(errno));
-  if (pid == 0) {
-    if (chdir(work)) _exit(126);
-    int in = open("/dev/null", O_RDONLY), out = open(LOG, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (in < 0 || out < 0 || dup2(in, 0) < 0 || dup2(out, 1) < 0 || dup2(out, 2) < 0) _exit(126);
-    execlp("gnuplot", "gnuplot", SCRIPT, (char *)NULL);
-    _exit(127);
-  }
-  int st;
-  while (waitpid(pid, &st, 0) < 0)
-    if (errno != EINTR) return plot_fail(err, errlen, "gnuplot: %s", strerror(errno));
-  if (WIFEXITED(st) && WEXITSTATUS(st) == 0) return 0;
-  char msg[512];
-  last_log_line(work, msg, sizeof msg);
-  if (WIFEXITED(st) && WEXITSTATUS(st) == 127)
-    return plot_fail(err, errlen, "cannot run gnuplot (not found on PATH)");
-  return plot_fail(err, errlen, "gnuplot failed: %s", msg);
 }
 
 /* ------------------------------------------------------ directories */
-
-/* Create directory path and its missing parents. */
-static int make_dirs(const char *path, char *err, size_t errlen) {
-  char p[PATHLEN];
-  snprintf(p, sizeof p, "%s", path);
-  for (char *s = p + 1;; s++) {
-    if (*s && *s != '/') continue;
-    char c = *s;
-    *s = '\0';
-    if (mkdir(p, 0777) && errno != EEXIST) return plot_fail(err, errlen, "%s: %s", p, strerror(errno));
-    *s = c;
-    if (!c) break;
-  }
-  struct stat st;
-  if (stat(path, &st) || !S_ISDIR(st.st_mode)) return plot_fail(err, errlen, "%s: not a directory", path);
-  return 0;
-}
-
-/* Remove the work directory and the files in it. */
-static void remove_work(const char *work) {
-  DIR *d = opendir(work);
-  if (!d) return;
-  char p[PATHLEN];
-  for (struct dirent *e; (e = readdir(d));)
-    if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) unlink(plot_join(p, work, e->d_name));
-  closedir(d);
-  rmdir(work);
-}
 
 /* Move every figure drawn from the work directory into figdir. */
 static int publish(const char *work, const char *figdir, const fig_list *figs, char *err,
@@ -615,16 +565,20 @@ static int publish(const char *work, const char *figdir, const fig_list *figs, c
   return 0;
 }
 
-/* Draw the figures of the loaded run into figdir. */
+/* Draw the figures of the loaded run into figdir: one gnuplot child per
+ * figure, each with its time limit. */
 static int draw(const run_data *r, const char *figdir, fig_list *figs, char *err, size_t errlen) {
   char work[PATHLEN];
-  if (make_dirs(figdir, err, errlen)) return -1;
-  snprintf(work, sizeof work, "%s/.anguilla-plot-XXXXXX", figdir);
-  if (!mkdtemp(work)) return plot_fail(err, errlen, "%s: %s", work, strerror(errno));
+  if (plot_make_dirs(figdir, err, errlen) ||
+      plot_work_dir(figdir, "plot", work, sizeof work, err, errlen))
+    return -1;
   int rc = write_work(work, r, figs, err, errlen);
-  if (!rc) rc = run_gnuplot(work, err, errlen);
+  for (int k = 0; !rc && k < figs->n; k++) {
+    char script[32];
+    rc = plot_gnuplot(work, script_name(k, script), figs->name[k], err, errlen);
+  }
   if (!rc) rc = publish(work, figdir, figs, err, errlen);
-  remove_work(work);
+  plot_remove_work(work);
   return rc;
 }
 

@@ -82,6 +82,16 @@ static inline void assert_same_file(const char *a, const char *b) {
   free(y);
 }
 
+/* Assert that dir holds no hidden (temporary) entry. */
+static inline void assert_no_hidden(const char *dir) {
+  DIR *d = opendir(dir);
+  assert_non_null(d);
+  for (struct dirent *e; (e = readdir(d));)
+    if (e->d_name[0] == '.' && strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
+      fail_msg("temporary entry %s/%s left behind", dir, e->d_name);
+  closedir(d);
+}
+
 /* Assert that the directory holds all the files of a run and no hidden
  * (temporary) entry. */
 static inline void assert_run_files(const char *dir) {
@@ -90,13 +100,7 @@ static inline void assert_run_files(const char *dir) {
     path_join(p, dir, RUN_FILES[k]);
     if (!exists(p)) fail_msg("%s was not written", p);
   }
-  DIR *d = opendir(dir);
-  assert_non_null(d);
-  struct dirent *e;
-  while ((e = readdir(d)))
-    if (e->d_name[0] == '.' && strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
-      fail_msg("temporary file %s/%s left behind", dir, e->d_name);
-  closedir(d);
+  assert_no_hidden(dir);
 }
 
 /* Every entry of a directory with its content. */
@@ -170,6 +174,19 @@ static inline void need_gnuplot(void) {
   }
 }
 
+/* An executable fake gnuplot dir/bin/gnuplot running the shell body; returns
+ * the PATH that finds it first (in buf). */
+static inline const char *fake_gnuplot(const fx *f, const char *body, char *buf) {
+  char bin[PATH_LEN], p[PATH_LEN], text[512];
+  path_join(bin, f->dir, "bin");
+  assert_int_equal(mkdir(bin, 0755), 0);
+  snprintf(text, sizeof text, "#!/bin/sh\n%s\n", body);
+  spit(path_join(p, bin, "gnuplot"), text);
+  assert_int_equal(chmod(p, 0755), 0);
+  if (snprintf(buf, PATH_LEN, "%.400s:/usr/bin:/bin", bin) >= PATH_LEN) fail_msg("path too long");
+  return buf;
+}
+
 /* ------------------------------------------------------------- processes */
 
 /* A command line for the binary under test. */
@@ -210,12 +227,29 @@ static inline void args_fast(args *a) {
 
 /* Run the command line with PATH replaced by path (NULL: inherited) and
  * stdout, stderr captured (tests/runner.h); fails the test if the program
- * does not exit by itself within RUN_TIMEOUT_S. */
-static inline result run_args_path(const fx *f, const args *a, const char *path) {
+ * does not exit by itself within timeout_s seconds. */
+static inline result run_args_within(const fx *f, const args *a, const char *path, int timeout_s) {
   (void)f;
-  rn_cmd c = {a->v, NULL, NULL, NULL, NULL, path, RUN_TIMEOUT_S};
+  rn_cmd c = {a->v, NULL, NULL, NULL, NULL, path, timeout_s};
   rn_result x = rn_run(&c);
   result r = {rn_exit_code(&x, a->v[0]), x.out, x.err};
+  return r;
+}
+
+/* Run the command line with PATH path, stdout and stderr captured, within
+ * RUN_TIMEOUT_S. */
+static inline result run_args_path(const fx *f, const args *a, const char *path) {
+  return run_args_within(f, a, path, RUN_TIMEOUT_S);
+}
+
+/* Run the command line with PATH path and ANGUILLA_GNUPLOT_TIMEOUT = limit
+ * (seconds) for its gnuplot children; fails the test unless it ends by itself
+ * within 20 s (a hung fake gnuplot sleeps 30 s). */
+static inline result run_args_gnuplot_limit(const fx *f, const args *a, const char *path,
+                                            const char *limit) {
+  assert_int_equal(setenv("ANGUILLA_GNUPLOT_TIMEOUT", limit, 1), 0);
+  result r = run_args_within(f, a, path, 20);
+  unsetenv("ANGUILLA_GNUPLOT_TIMEOUT");
   return r;
 }
 

@@ -35,16 +35,6 @@ static int count_entries(const char *dir, const char *suffix) {
   return n;
 }
 
-/* Assert that dir holds no hidden (temporary) entry. */
-static void assert_no_hidden(const char *dir) {
-  DIR *d = opendir(dir);
-  assert_non_null(d);
-  for (struct dirent *e; (e = readdir(d));)
-    if (e->d_name[0] == '.' && strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
-      fail_msg("temporary entry %s/%s left behind", dir, e->d_name);
-  closedir(d);
-}
-
 /* Big-endian 32-bit integer at p. */
 static unsigned long be32(const unsigned char *p) {
   return ((unsigned long)p[0] << 24) | ((unsigned long)p[1] << 16) | ((unsigned long)p[2] << 8) |
@@ -241,13 +231,44 @@ static void test_no_gnuplot(void **state) {
   assert_false(exists(none));
 }
 
+/* `anguilla plot` of a short run with a fake gnuplot running the shell body,
+ * its children limited to 1 s: exit 2, one line naming the first figure and
+ * holding mention, none of gnuplot's text, no figure and no work directory left. */
+static void check_bad_gnuplot(const fx *f, const char *body, const char *mention) {
+  char out[PATH_LEN], path[PATH_LEN];
+  path_join(out, f->dir, "out");
+  run_ok(f, "examples/propulsion.yaml", out, NULL);
+  fake_gnuplot(f, body, path);
+  args a;
+  ARGS(&a, "plot", out, NULL);
+  result r = run_args_gnuplot_limit(f, &a, path, "1");
+  assert_one_line_error(&r, "configurations.png");
+  if (!strstr(r.err, mention)) fail_msg("stderr does not say '%s': %s", mention, r.err);
+  if (strstr(r.err, "gnuplot>")) fail_msg("gnuplot's text passed through: %s", r.err);
+  result_free(&r);
+  assert_int_equal(count_entries(out, ".png"), 0);
+  assert_no_hidden(out);
+}
+
+/* A gnuplot that hangs is stopped at its time limit, which the message gives. */
+static void test_gnuplot_hangs(void **state) {
+  check_bad_gnuplot(*state, "exec sleep 30", "within 1 s");
+}
+
+/* A gnuplot that fails with a screenful of text is summed up in one line. */
+static void test_gnuplot_fails(void **state) {
+  check_bad_gnuplot(*state,
+                    "printf '\\ngnuplot> plot x\\n      ^\\n  line 0: all points undefined!\\n\\n' >&2; exit 1",
+                    "gnuplot failed");
+}
+
 /* Run every test in its own scratch directory. */
 int main(void) {
 #define T(fn) cmocka_unit_test_setup_teardown(fn, setup, teardown)
   const struct CMUnitTest tests[] = {
       T(test_plot_help),       T(test_run_plot_spiral), T(test_vacuum_momentum),
       T(test_plot_figdir),     T(test_plot_missing_dir), T(test_plot_bad_files),
-      T(test_no_gnuplot),
+      T(test_no_gnuplot),      T(test_gnuplot_hangs),   T(test_gnuplot_fails),
   };
   return cmocka_run_group_tests_name("plot", tests, NULL, NULL);
 #undef T

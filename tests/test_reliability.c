@@ -19,22 +19,16 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "testutil.h"
-#include "runner.h"
-
-#define PATH_LEN 512
-#define MAX_ARGS 48
 #define WAIT_S 60             /* longest wait for a child run */
 #define GROWN_BYTES 40000     /* head.csv written before the signal (about 7 s simulated) */
 #define LONG_T_END "100000"   /* a run that would take about a minute */
 #define EVERY 0.1             /* output.every of the interrupted run */
 #define NPROBE 3
 
-/* ------------------------------------------------------------- fixtures */
-
-/* the scratch directory of each test: tests/scratch.h */
+/* the scratch directory of each test (tests/scratch.h), the runner
+ * (tests/runner.h) and the run-file checks, through tests/clitest.h */
 #define SCRATCH_PREFIX "/tmp/anguilla_rel_XXXXXX"
-#include "scratch.h"
+#include "clitest.h"
 
 /* Size of a file in bytes, -1 if absent. */
 static long file_size(const char *path) {
@@ -80,23 +74,6 @@ static int run_wait(const char *dir, const char *cwd, const char *const *argv, c
 }
 
 /* ------------------------------------------------------------ file checks */
-
-/* The six files of a run. */
-static const char *const RUN_FILES[] = {"head.csv",   "fields.csv",  "torque.csv",
-                                        "body.csv",   "config.yaml", "summary.json"};
-
-/* Assert that dir holds the six files of a run and no hidden (temporary) entry. */
-static void assert_run_files(const char *dir) {
-  char p[PATH_LEN];
-  for (int k = 0; k < 6; k++)
-    if (file_size(path_join(p, dir, RUN_FILES[k])) < 0) fail_msg("%s was not written", p);
-  DIR *d = opendir(dir);
-  assert_non_null(d);
-  for (struct dirent *e; (e = readdir(d));)
-    if (e->d_name[0] == '.' && strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
-      fail_msg("temporary file %s/%s left behind", dir, e->d_name);
-  closedir(d);
-}
 
 /* A complete CSV: rows and the first and closure columns of the last one. */
 typedef struct {
@@ -149,33 +126,6 @@ static csv_info csv_check(const char *dir, const char *name) {
   }
   free(text);
   return c;
-}
-
-/* The text just after `"key": ` in summary.json text, or fail. */
-static const char *json_at(const char *json, const char *key) {
-  char pat[64];
-  snprintf(pat, sizeof pat, "\"%s\": ", key);
-  const char *p = strstr(json, pat);
-  if (!p) fail_msg("summary.json has no '%s'", key);
-  return p + strlen(pat);
-}
-
-/* The status string of summary.json into buf. */
-static void json_status(const char *json, char *buf, size_t n) {
-  const char *p = json_at(json, "status");
-  if (*p != '"') fail_msg("summary.json status is not a string");
-  const char *e = strchr(p + 1, '"');
-  assert_non_null(e);
-  snprintf(buf, n, "%.*s", (int)(e - p - 1), p + 1);
-}
-
-/* The number under key in summary.json. */
-static double json_number(const char *json, const char *key) {
-  char *end;
-  const char *p = json_at(json, key);
-  double x = strtod(p, &end);
-  if (end == p) fail_msg("summary.json '%s' is not a number", key);
-  return x;
 }
 
 /* The number after "at t = " in a status text. */
@@ -232,7 +182,7 @@ static void check_interrupt(const fx *f, int sig, const char *name) {
 
   assert_run_files(out);
   char *js = slurp(path_join(p, out, "summary.json"), NULL);
-  json_status(js, status, sizeof status);
+  json_string(js, "status", status, sizeof status);
   if (strncmp(status, mention, strlen(mention))) fail_msg("summary status '%s'", status);
   double t_stop = status_time(status), t_end = json_number(js, "t_end");
   assert_true(fabs(t_stop - t_end) <= 1e-8 * (1 + t_end));
@@ -292,7 +242,7 @@ static void test_closure_bound_stops(void **state) {
   free(err);
   assert_run_files(out);
   char *js = slurp(path_join(p, out, "summary.json"), NULL);
-  json_status(js, status, sizeof status);
+  json_string(js, "status", status, sizeof status);
   print_message("status: %s\n", status);
   if (strncmp(status, "failed: tail closure ", 21) || !strstr(status, "numerics.closure_bound = 1e-09"))
     fail_msg("summary status '%s'", status);
@@ -321,7 +271,7 @@ static void test_closure_bound_loose(void **state) {
   if (rc != 0) fail_msg("exit %d, expected 0; stderr: %s", rc, err);
   free(err);
   char *js = slurp(path_join(p, out, "summary.json"), NULL);
-  json_status(js, status, sizeof status);
+  json_string(js, "status", status, sizeof status);
   assert_string_equal(status, "ok");
   assert_true(json_number(js, "closure_torque") <= 1e-3);
   free(js);
