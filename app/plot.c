@@ -59,6 +59,23 @@ static void row_quat(const table *t, int i, const int *j, double q[4]) {
   for (int k = 0; k < 4; k++) q[k] = plot_at(t, i, j[k]);
 }
 
+/* Points along the backbone of a snapshot: the nodes, and for a discrete run
+ * the free end of the last body too. */
+static int backbone_points(const run_data *r) { return r->nnode + (r->discrete != 0); }
+
+/* Position (earth frame) of backbone point k of the s-th snapshot drawn: node
+ * k, or (k = nnode, discrete) the last body's end, its origin + length t1. */
+static void backbone_point(const run_data *r, int s, int k, double p[3]) {
+  int last = k >= r->nnode, i = r->shown[s] * r->nnode + (last ? r->nnode - 1 : k);
+  for (int a = 0; a < 3; a++) p[a] = plot_at(&r->fields, i, r->fc[F_X + a]);
+  if (!last) return;
+  const int jq[4] = {r->fc[F_QW], r->fc[F_QX], r->fc[F_QY], r->fc[F_QZ]};
+  double q[4], R[9], len = plot_at(&r->body, r->nnode - 1, r->blen);
+  row_quat(&r->fields, i, jq, q);
+  quat_matrix(q, R);
+  for (int a = 0; a < 3; a++) p[a] += len * R[3 * a];
+}
+
 /* head.dat: t, x y z, the twist in the earth frame, in the head frame, P, H (22 columns). */
 static void write_head(FILE *f, const run_data *r) {
   const table *h = &r->head;
@@ -79,7 +96,8 @@ static void write_head(FILE *f, const run_data *r) {
   }
 }
 
-/* snaps.dat: one block per snapshot drawn, X x y z n1 n2 n3 M1 M2 M3 per node. */
+/* snaps.dat: one block per snapshot drawn, X x y z n1 n2 n3 M1 M2 M3 per node
+ * (a discrete run: per body origin, then the free end of the last body). */
 static void write_snaps(FILE *f, const run_data *r) {
   static const int cols[] = {F_XM, F_X, F_Y, F_Z, F_N1, F_N2, F_N3, F_M1, F_M2, F_M3};
   fprintf(f, "# X x y z n1 n2 n3 M1 M2 M3, one block per snapshot\n");
@@ -88,6 +106,11 @@ static void write_snaps(FILE *f, const run_data *r) {
       int i = r->shown[s] * r->nnode + k;
       for (int c = 0; c < 10; c++) fprintf(f, "%s%.10g", c ? " " : "", plot_at(&r->fields, i, r->fc[cols[c]]));
       fputc('\n', f);
+    }
+    if (r->discrete) { /* the free end: no force, no torque */
+      double p[3];
+      backbone_point(r, s, r->nnode, p);
+      fprintf(f, "%.10g %.10g %.10g %.10g 0 0 0 0 0 0\n", r->L, p[0], p[1], p[2]);
     }
     fputs("\n\n", f);
   }
@@ -116,8 +139,21 @@ static double section_width(const run_data *r, int i, int a, int b, double nrm[3
 }
 
 /* outline_AB.dat: the body's silhouette in the plane of axes a, b, one closed
- * polygon (one side head to tail, the other back) per snapshot drawn. */
+ * polygon (one side head to tail, the other back) per snapshot drawn; for a
+ * discrete run the backbone of the chain. */
 static void write_outline(FILE *f, const run_data *r, int a, int b) {
+  if (r->discrete) { /* the chain: no section widths in body.csv */
+    fprintf(f, "# backbone of the chain (joints, then the free end), one line per snapshot\n");
+    for (int s = 0; s < r->nshown; s++) {
+      for (int k = 0; k < backbone_points(r); k++) {
+        double p[3];
+        backbone_point(r, s, k, p);
+        fprintf(f, "%.10g %.10g\n", p[a], p[b]);
+      }
+      fputs("\n\n", f);
+    }
+    return;
+  }
   int n = r->nnode;
   double *side = malloc(4 * (size_t)n * sizeof *side);
   if (!side) return;
@@ -193,8 +229,10 @@ static const char *gait_name(an_gait_kind g) {
 
 /* The words of the gait and fluid for the figure titles. */
 static void run_words(const run_data *r, char *buf, size_t n) {
-  snprintf(buf, n, "%s gait, %s", gait_name(r->cfg.gait.type),
-           r->cfg.fluid.model == AN_FLUID_VACUUM ? "no fluid" : "Morison fluid");
+  char chain[48] = "";
+  if (r->discrete) snprintf(chain, sizeof chain, ", chain of %d bodies", r->nnode);
+  snprintf(buf, n, "%s gait, %s%s", gait_name(r->cfg.gait.type),
+           r->cfg.fluid.model == AN_FLUID_VACUUM ? "no fluid" : "Morison fluid", chain);
 }
 
 /* Start a figure: terminal, output, the common style. */
@@ -234,9 +272,10 @@ static void pad_range(double *lo, double *hi, double span) {
 static void extent(const run_data *r, int a, double *lo, double *hi) {
   *lo = INFINITY, *hi = -INFINITY;
   for (int s = 0; s < r->nshown; s++)
-    for (int k = 0; k < r->nnode; k++) {
-      double v = plot_at(&r->fields, r->shown[s] * r->nnode + k, r->fc[F_X + a]);
-      *lo = fmin(*lo, v), *hi = fmax(*hi, v);
+    for (int k = 0; k < backbone_points(r); k++) {
+      double p[3];
+      backbone_point(r, s, k, p);
+      *lo = fmin(*lo, p[a]), *hi = fmax(*hi, p[a]);
     }
   for (int i = 0; i < r->head.nrow; i++) {
     double v = plot_at(&r->head, i, r->hc[H_X + a]);
@@ -265,8 +304,9 @@ static void fig_plane(FILE *gp, fig_list *figs, const run_data *r, int b) {
   }
   h = h < 240 ? 240 : h > 900 ? 900 : h;
   fig_begin(gp, figs, b == 1 ? "configurations.png" : "configurations_side.png", 800, h);
-  fprintf(gp, "set title \"Body at the snapshot times, %s view (%s)\"\n",
-          b == 1 ? "top" : "side", words);
+  fprintf(gp, "set title \"%s at the snapshot times, %s view (%s)\"\n",
+          r->discrete ? "Backbone of the chain (joints marked)" : "Body", b == 1 ? "top" : "side",
+          words);
   fprintf(gp, "set xlabel '%s [m]'\nset ylabel '%s [m]'\nset size ratio -1\n", ax[0], ax[b]);
   fprintf(gp, "set xrange [%.6g:%.6g]\nset yrange [%.6g:%.6g]\nset key %s\n", x0, x1, y0, y1,
           below ? "outside bottom center horizontal maxcols 4" : "outside right top");
@@ -274,8 +314,9 @@ static void fig_plane(FILE *gp, fig_list *figs, const run_data *r, int b) {
   fputs("plot \\\n", gp);
   char col[8];
   for (int s = 0; s < r->nshown; s++)
-    fprintf(gp, "  '%s' index %d using 1:2 with lines lw 1.5 lc rgb '%s' title 't = %g s', \\\n",
-            file, s, curve_colour(s, r->nshown, col), snap_time(r, s));
+    fprintf(gp, "  '%s' index %d using 1:2 with %s lc rgb '%s' title 't = %g s', \\\n", file, s,
+            r->discrete ? "linespoints lw 2 pt 7 ps 0.5" : "lines lw 1.5",
+            curve_colour(s, r->nshown, col), snap_time(r, s));
   fprintf(gp, "  'snaps.dat' every ::0::0 using 2:%d with points pt 7 ps 0.7 lc rgb 'black' "
               "title 'head (X = 0)', \\\n", 2 + b);
   fprintf(gp, "  'head.dat' using 2:%d with lines lw 1 lc rgb '#555555' "
@@ -378,22 +419,28 @@ static void fig_torque(FILE *gp, fig_list *figs, const run_data *r) {
   char words[128];
   run_words(r, words, sizeof words);
   char col[8];
-  fig_begin(gp, figs, "torque.png", 800, 600);
-  fprintf(gp, "set multiplot layout 3,1 title \"Control torque at the probes, section frame (%s)\"\n",
-          words);
-  int wide = 0; /* the longest key, in characters: the right margin that holds it */
+  char key[MAX_SHOWN][48]; /* discrete: joints drawn; continuous: probes */
+  int wide = 0;              /* the longest key, in characters: the right margin that holds it */
   for (int p = 0; p < r->nprobe; p++) {
-    int len = snprintf(col, sizeof col, "%g", r->probe[p]);
+    char *k = p < MAX_SHOWN ? key[p] : col;
+    int len = r->discrete ? snprintf(k, 48, "joint %d, X = %.3g m", r->probe_joint[p], r->probe[p])
+                          : snprintf(k, 48, "X = %g m", r->probe[p]);
     if (len > wide) wide = len;
   }
-  fprintf(gp, "set key outside right top\nset lmargin 12\nset rmargin %d\n", wide + 12);
+  char shown[64] = "";
+  if (r->discrete && r->nprobe < r->njoint)
+    snprintf(shown, sizeof shown, ", %d of the %d joints", r->nprobe, r->njoint);
+  fig_begin(gp, figs, "torque.png", 800, r->nprobe > 6 ? 600 + 30 * (r->nprobe - 6) : 600);
+  fprintf(gp, "set multiplot layout 3,1 title \"%s, section frame (%s%s)\"\n",
+          r->discrete ? "Torque at the joints" : "Control torque at the probes", words, shown);
+  fprintf(gp, "set key outside right top\nset lmargin 12\nset rmargin %d\n", wide + 8);
   for (int c = 0; c < 3; c++) {
     if (c == 2) fputs("set xlabel 't [s]'\n", gp);
     fprintf(gp, "set ylabel 'M_%d [N m]'\nplot ", c + 1);
     for (int p = 0; p < r->nprobe; p++)
       fprintf(gp, "%s'torque.dat' index %d using 1:%d with lines lw 1.5 lc rgb '%s' "
-                  "title 'X = %g m'", p ? ", " : "", p, 2 + c, curve_colour(p, r->nprobe, col),
-              r->probe[p]);
+                  "title '%s'", p ? ", " : "", p, 2 + c, curve_colour(p, r->nprobe, col),
+              p < MAX_SHOWN ? key[p] : "");
     fputc('\n', gp);
   }
   fig_end(gp);
@@ -473,7 +520,8 @@ static void fig_momentum(FILE *gp, fig_list *figs, const run_data *r) {
   double dH = fmax(head_drift(r, H_HX), fmax(head_drift(r, H_HY), head_drift(r, H_HZ)));
   fig_begin(gp, figs, "momentum.png", 800, 500);
   fprintf(gp, "set multiplot layout 2,1 title \"Momentum of the body about O, earth frame "
-              "(%s: conserved)\"\n", words);
+              "(%s: %s)\"\n", words,
+          r->cfg.fluid.model == AN_FLUID_VACUUM ? "conserved" : "not conserved in water");
   fputs("set key outside right top\nset lmargin 12\nset rmargin 11\n", gp);
   fprintf(gp, "set title 'largest change %.2e kg m/s' font ',9'\n"
               "set ylabel 'linear momentum [kg m/s]'\n", dP);
@@ -511,8 +559,8 @@ static int choose_figures(const run_data *r, int *which) {
   which[n++] = FIG_TWIST;
   which[n++] = FIG_TWIST_HEAD;
   if (r->nprobe) which[n++] = FIG_TORQUE;
-  if (snaps) which[n++] = FIG_PROFILES;
-  if (r->cfg.fluid.model == AN_FLUID_VACUUM) which[n++] = FIG_MOMENTUM;
+  if (snaps && !r->discrete) which[n++] = FIG_PROFILES; /* n, M along X: the continuous body */
+  if (r->discrete || r->cfg.fluid.model == AN_FLUID_VACUUM) which[n++] = FIG_MOMENTUM;
   return n;
 }
 
@@ -602,7 +650,10 @@ int plot_run_dir(const char *outdir, const char *figdir, int quiet) {
     for (int k = 0; k < figs.n; k++) printf(" %s", figs.name[k]);
     printf("\n");
     if (!r.nshown) printf("  (fields.csv has no snapshot: no configuration or profile figure)\n");
-    if (!r.nprobe) printf("  (torque.csv has no probe: no torque figure)\n");
+    if (!r.nprobe) printf("  (torque.csv has no %s: no torque figure)\n", r.discrete ? "joint" : "probe");
+    if (r.discrete)
+      printf("  (discrete run: profiles.png skipped, n and M along X belong to the continuous "
+             "body; the joint torques are in torque.png)\n");
   }
   plot_run_free(&r);
   return rc ? 2 : 0;

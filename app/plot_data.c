@@ -18,6 +18,9 @@ static const char *const FIELD_COLS[F_N] = {"t",  "X",  "x",  "y",  "z",  "qw", 
                                             "qz", "n1", "n2", "n3", "M1", "M2", "M3"};
 static const char *const TORQUE_COLS[T_N] = {"t", "X", "M1", "M2", "M3"};
 static const char *const BODY_COLS[B_N] = {"X", "b", "c"};
+/* discrete runs: body.csv gives each rigid body's length, torque.csv its joint */
+static const char *const BODY_COLS_DISCRETE[2] = {"X", "length"};
+static const char *const JOINT_COL[1] = {"joint"};
 
 /* ------------------------------------------------------------ messages */
 
@@ -224,6 +227,29 @@ static int check_body(const run_data *r, char *err, size_t errlen) {
   return 0;
 }
 
+/* Discrete run: the joints of torque.csv (numbered 1..njoint), at most
+ * MAX_SHOWN of them evenly spread with the first and last, as the probes drawn. */
+static int group_joints(run_data *r, char *err, size_t errlen) {
+  const table *t = &r->torque;
+  r->njoint = r->nprobe = 0;
+  for (int i = 0; i < t->nrow; i++) {
+    double j = plot_at(t, i, r->tjoint);
+    if (j != floor(j) || j < 1 || j > 1e7)
+      return plot_fail(err, errlen, "%s:%ld: joint %g is not a joint number", r->path[2],
+                       t->line[i], j);
+    if (j > r->njoint) r->njoint = (int)j;
+  }
+  int n = r->njoint < MAX_SHOWN ? r->njoint : MAX_SHOWN;
+  for (int k = 0; k < n; k++) {
+    int j = n < 2 ? 1 : 1 + (int)lround((double)k * (r->njoint - 1) / (n - 1)), i = 0;
+    while (i < t->nrow && plot_at(t, i, r->tjoint) != j) i++;
+    if (i == t->nrow) continue; /* a joint number never written */
+    r->probe_joint[r->nprobe] = j;
+    r->probe[r->nprobe++] = plot_at(t, i, r->tc[T_XM]);
+  }
+  return 0;
+}
+
 /* The distinct probe abscissas of torque.csv, in order of appearance. */
 static int group_probes(run_data *r, char *err, size_t errlen) {
   const table *t = &r->torque;
@@ -278,15 +304,23 @@ int plot_run_load(run_data *r, const char *dir, char *err, size_t errlen) {
   if (read_status(r, plot_join(p, dir, "summary.json"), err, errlen)) return -1;
   const char *names[4] = {"head.csv", "fields.csv", "torque.csv", "body.csv"};
   for (int k = 0; k < 4; k++) plot_join(r->path[k], dir, names[k]);
+  r->discrete = r->cfg.body.discretization != 0;
+  int bd[2];
   if (load_csv(r->path[0], &r->head, HEAD_COLS, H_N, r->hc, err, errlen) ||
       load_csv(r->path[1], &r->fields, FIELD_COLS, F_N, r->fc, err, errlen) ||
       load_csv(r->path[2], &r->torque, TORQUE_COLS, T_N, r->tc, err, errlen) ||
-      load_csv(r->path[3], &r->body, BODY_COLS, B_N, r->bc, err, errlen))
+      (r->discrete ? load_csv(r->path[3], &r->body, BODY_COLS_DISCRETE, 2, bd, err, errlen) ||
+                         table_need(&r->torque, r->path[2], JOINT_COL, 1, &r->tjoint, err, errlen)
+                   : load_csv(r->path[3], &r->body, BODY_COLS, B_N, r->bc, err, errlen)))
     return -1;
+  if (r->discrete) r->bc[B_XM] = bd[0], r->bc[B_B] = r->bc[B_C] = -1, r->blen = bd[1];
+  else r->blen = r->tjoint = -1;
   if (r->head.nrow < 2)
     return plot_fail(err, errlen, "%s: %d samples, at least 2 needed", r->path[0], r->head.nrow);
-  if (group_fields(r, err, errlen) || check_body(r, err, errlen) || group_probes(r, err, errlen))
+  if (group_fields(r, err, errlen) || check_body(r, err, errlen) ||
+      (r->discrete ? group_joints(r, err, errlen) : group_probes(r, err, errlen)))
     return -1;
+  if (r->discrete && r->nnode) r->L += plot_at(&r->body, r->nnode - 1, r->blen); /* the tail's end */
   choose_shown(r);
   r->side = leaves_plane(r);
   return 0;

@@ -9,7 +9,8 @@
 #define ERRLEN 1200
 #define PATHLEN 4096
 #define MAX_COLS 256   /* columns of a CSV file */
-#define MAX_SHOWN 12   /* snapshots drawn in the configuration and profile figures */
+#define MAX_SHOWN 12   /* snapshots drawn in the configuration and profile figures, and
+                          joints drawn in the torque figure of a discrete run */
 
 /* A CSV file: its header names and numeric rows, with their line numbers. */
 typedef struct {
@@ -30,15 +31,19 @@ enum { B_XM, B_B, B_C, B_N };
 typedef struct {
   char path[4][PATHLEN]; /* head, fields, torque, body */
   table head, fields, torque, body;
-  int hc[H_N], fc[F_N], tc[T_N], bc[B_N]; /* column indices */
+  int hc[H_N], fc[F_N], tc[T_N], bc[B_N]; /* column indices (bc[B_B], bc[B_C]: -1 when discrete) */
+  int discrete;           /* body.discretization: discrete (a chain of rigid bodies) */
+  int blen, tjoint;       /* discrete: columns "length" of body.csv, "joint" of torque.csv */
+  int njoint;             /* discrete: joints in torque.csv */
   an_config cfg;
   int cfg_loaded;
   char status[256];       /* of summary.json */
   int nsnap, nnode;       /* snapshots of fields.csv, nodes in each */
   int nshown, shown[MAX_SHOWN];
-  int nprobe;             /* distinct abscissas of torque.csv */
+  int nprobe;             /* distinct abscissas of torque.csv drawn (discrete: joints) */
   double probe[AN_MAX_LIST];
-  double L;               /* X of the last node */
+  int probe_joint[MAX_SHOWN]; /* discrete: the joint number of each probe drawn */
+  double L;               /* X of the tail: the last node's, or the last body's end */
   int side;               /* the head leaves its initial horizontal plane */
 } run_data;
 

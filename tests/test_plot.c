@@ -231,6 +231,72 @@ static void test_no_gnuplot(void **state) {
   assert_false(exists(none));
 }
 
+/* Append a column named name (value 0 on every row) to the CSV file dir/file,
+ * as a later version of the run files may. */
+static void append_column(const char *dir, const char *file, const char *name) {
+  char p[PATH_LEN];
+  char *s = slurp(path_join(p, dir, file), NULL);
+  FILE *fp = fopen(p, "w");
+  assert_non_null(fp);
+  for (char *line = s, *nl; (nl = strchr(line, '\n')); line = nl + 1)
+    fprintf(fp, "%.*s,%s\n", (int)(nl - line), line, line == s ? name : "0");
+  assert_int_equal(fclose(fp), 0);
+  free(s);
+}
+
+/* A discrete run (body.discretization: discrete, the spiral gait's 3-D
+ * swim): `anguilla plot` draws its configurations from fields.csv, the torque
+ * of every joint, the twists and the momentum, names profiles.png as skipped,
+ * and reads columns by name: an appended column changes nothing. */
+static void test_plot_discrete(void **state) {
+  need_gnuplot();
+  fx *f = *state;
+  char empty[PATH_LEN], out[PATH_LEN], p[PATH_LEN];
+  fixture(f, "empty.yaml", "", empty);
+  path_join(out, f->dir, "d");
+  args a;
+  ARGS(&a, "run", empty, "-o", out, "--quiet", "--set", "body.discretization=discrete", "--set",
+       "numerics.t_end=1", "--set", "output.snapshots=[0,0.5,1]", NULL);
+  result r = run_args(f, &a);
+  if (r.status != 0) fail_msg("discrete run: exit %d, stderr: %s", r.status, r.err);
+  result_free(&r);
+  const char *const files[] = {"head.csv", "fields.csv", "torque.csv", "body.csv", "joints.csv"};
+  for (int pass = 0; pass < 2; pass++) {
+    if (pass) /* the run loop may append columns: they are ignored */
+      for (int k = 0; k < 5; k++) append_column(out, files[k], "later");
+    ARGS(&a, "plot", out, NULL);
+    r = run_args(f, &a);
+    if (r.status != 0) fail_msg("plot of a discrete run: exit %d, stderr: %s", r.status, r.err);
+    if (!strstr(r.out, "profiles.png") || !strstr(r.out, "skipped"))
+      fail_msg("plot does not say that profiles.png is skipped: %s", r.out);
+    result_free(&r);
+    const char *figs[] = {"configurations.png", "configurations_side.png", "configurations3d.png",
+                          "twist.png", "twist_head.png", "torque.png", "momentum.png"};
+    for (int k = 0; k < 7; k++) assert_png(out, figs[k]);
+    assert_false(exists(path_join(p, out, "profiles.png")));
+    assert_int_equal(count_entries(out, ".png"), 7);
+    assert_no_hidden(out);
+  }
+}
+
+/* A continuous run whose files have a column appended (as a later run loop
+ * may write): every figure is drawn as before. */
+static void test_plot_appended_columns(void **state) {
+  need_gnuplot();
+  fx *f = *state;
+  char out[PATH_LEN];
+  path_join(out, f->dir, "out");
+  run_ok(f, "examples/turning.yaml", out, NULL);
+  const char *const files[] = {"head.csv", "fields.csv", "torque.csv", "body.csv"};
+  for (int k = 0; k < 4; k++) append_column(out, files[k], "later");
+  args a;
+  ARGS(&a, "plot", out, "--quiet", NULL);
+  result r = run_args(f, &a);
+  if (r.status != 0) fail_msg("exit %d, stderr: %s", r.status, r.err);
+  result_free(&r);
+  for (int k = 0; k < NFIGURES; k++) assert_png(out, FIGURES[k]);
+}
+
 /* `anguilla plot` of a short run with a fake gnuplot running the shell body,
  * its children limited to 1 s: exit 2, one line naming the first figure and
  * holding mention, none of gnuplot's text, no figure and no work directory left. */
@@ -269,6 +335,7 @@ int main(void) {
       T(test_plot_help),       T(test_run_plot_spiral), T(test_vacuum_momentum),
       T(test_plot_figdir),     T(test_plot_missing_dir), T(test_plot_bad_files),
       T(test_no_gnuplot),      T(test_gnuplot_hangs),   T(test_gnuplot_fails),
+      T(test_plot_discrete),   T(test_plot_appended_columns),
   };
   return cmocka_run_group_tests_name("plot", tests, NULL, NULL);
 #undef T
