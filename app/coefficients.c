@@ -75,8 +75,7 @@ static int write_script(const char *work, double v, int vacuum) {
   fprintf(gp,
           "set terminal pngcairo size 800,500 font ',10'\nset output 'coefficients.png'\n"
           "set datafile separator ','\nset key bottom left box opaque\nset grid\n"
-          "set title 'Drag and lift of the rigid straight body in a steady flow of %g m/s%s "
-          "(Fig. 2): F = -C_d v^2 E1 - C_l v^2 E3'\n"
+          "set title '%s %g m/s (Fig. 2): F = -C_d v^2 E1 - C_l v^2 E3'\n"
           "set xlabel 'angle of attack alpha [deg]'\nset ylabel 'coefficient [kg/m]'\n"
           "set xrange [0:90]\n%s"
           "plot '../coefficients.csv' using 1:3 with lines lw 2 title 'C_d (slices)', "
@@ -84,7 +83,9 @@ static int write_script(const char *work, double v, int vacuum) {
           "'' using 1:5 with lines dt 2 title 'C_d with the nose drag', "
           "'' using 1:6 with lines dt 2 title 'C_l with the nose drag'\n"
           "set output\n",
-          v, vacuum ? ", fluid.model vacuum: no water force" : "", vacuum ? "set yrange [-1:1]\n" : "");
+          vacuum ? "fluid.model vacuum, no water force: no drag and no lift at"
+                 : "Drag and lift of the rigid straight body in a steady flow of",
+          v, vacuum ? "set yrange [-1:1]\n" : "");
   int bad = ferror(gp);
   return fclose(gp) || bad ? -1 : 0;
 }

@@ -34,8 +34,10 @@ const char *const PLOT_HELP =
     "configurations_side.png (side view, when the head leaves the plane z = z0),\n"
     "twist.png (head twist, earth frame), twist_head.png (head frame), torque.png\n"
     "(M at the probes), profiles.png (n and M along X, tail values marked),\n"
-    "momentum.png (fluid model vacuum only).  Exit status: 0 done, 2 bad or\n"
-    "missing files or no working gnuplot.\n";
+    "momentum.png (fluid model vacuum, and discrete runs).  A discrete run draws the\n"
+    "chain's backbone and the torque at its joints, and no profiles.png.  Each figure\n"
+    "has its own gnuplot, stopped after 60 s (ANGUILLA_GNUPLOT_TIMEOUT=SECONDS).\n"
+    "Exit status: 0 done, 2 bad or missing files or no working gnuplot.\n";
 
 /* -------------------------------------------------------- data files */
 
