@@ -2,9 +2,10 @@
  *
  * The six files of OUTDIR are read and checked first (a bad one stops
  * everything with one line naming it).  The columns gnuplot draws are then
- * written as plain data files, next to one gnuplot script, into a hidden work
- * directory inside FIGDIR; gnuplot runs there, and each figure is renamed
- * into FIGDIR once all of them are drawn (same file system: atomic). */
+ * written as plain data files, next to one gnuplot script per figure, into a
+ * hidden work directory inside FIGDIR; one gnuplot child per figure runs there
+ * with a time limit (app/gnuplot.c), and each figure is renamed into FIGDIR
+ * once all of them are drawn (same file system: atomic). */
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -22,8 +23,6 @@
 #include "plot.h"
 #include "plot_data.h"
 #define MAX_FIGS 16
-#define SCRIPT "plot.gp"
-#define LOG "gnuplot.log"
 
 const char *const PLOT_HELP =
     "usage: anguilla plot OUTDIR [-o FIGDIR] [--quiet]\n\n"
@@ -35,8 +34,10 @@ const char *const PLOT_HELP =
     "configurations_side.png (side view, when the head leaves the plane z = z0),\n"
     "twist.png (head twist, earth frame), twist_head.png (head frame), torque.png\n"
     "(M at the probes), profiles.png (n and M along X, tail values marked),\n"
-    "momentum.png (fluid model vacuum only).  Exit status: 0 done, 2 bad or\n"
-    "missing files or no working gnuplot.\n";
+    "momentum.png (fluid model vacuum, and discrete runs).  A discrete run draws the\n"
+    "chain's backbone and the torque at its joints, and no profiles.png.  Each figure\n"
+    "has its own gnuplot, stopped after 60 s (ANGUILLA_GNUPLOT_TIMEOUT=SECONDS).\n"
+    "Exit status: 0 done, 2 bad or missing files or no working gnuplot.\n";
 
 /* -------------------------------------------------------- data files */
 
@@ -60,6 +61,23 @@ static void row_quat(const table *t, int i, const int *j, double q[4]) {
   for (int k = 0; k < 4; k++) q[k] = plot_at(t, i, j[k]);
 }
 
+/* Points along the backbone of a snapshot: the nodes, and for a discrete run
+ * the free end of the last body too. */
+static int backbone_points(const run_data *r) { return r->nnode + (r->discrete != 0); }
+
+/* Position (earth frame) of backbone point k of the s-th snapshot drawn: node
+ * k, or (k = nnode, discrete) the last body's end, its origin + length t1. */
+static void backbone_point(const run_data *r, int s, int k, double p[3]) {
+  int last = k >= r->nnode, i = r->shown[s] * r->nnode + (last ? r->nnode - 1 : k);
+  for (int a = 0; a < 3; a++) p[a] = plot_at(&r->fields, i, r->fc[F_X + a]);
+  if (!last) return;
+  const int jq[4] = {r->fc[F_QW], r->fc[F_QX], r->fc[F_QY], r->fc[F_QZ]};
+  double q[4], R[9], len = plot_at(&r->body, r->nnode - 1, r->blen);
+  row_quat(&r->fields, i, jq, q);
+  quat_matrix(q, R);
+  for (int a = 0; a < 3; a++) p[a] += len * R[3 * a];
+}
+
 /* head.dat: t, x y z, the twist in the earth frame, in the head frame, P, H (22 columns). */
 static void write_head(FILE *f, const run_data *r) {
   const table *h = &r->head;
@@ -80,7 +98,8 @@ static void write_head(FILE *f, const run_data *r) {
   }
 }
 
-/* snaps.dat: one block per snapshot drawn, X x y z n1 n2 n3 M1 M2 M3 per node. */
+/* snaps.dat: one block per snapshot drawn, X x y z n1 n2 n3 M1 M2 M3 per node
+ * (a discrete run: per body origin, then the free end of the last body). */
 static void write_snaps(FILE *f, const run_data *r) {
   static const int cols[] = {F_XM, F_X, F_Y, F_Z, F_N1, F_N2, F_N3, F_M1, F_M2, F_M3};
   fprintf(f, "# X x y z n1 n2 n3 M1 M2 M3, one block per snapshot\n");
@@ -89,6 +108,11 @@ static void write_snaps(FILE *f, const run_data *r) {
       int i = r->shown[s] * r->nnode + k;
       for (int c = 0; c < 10; c++) fprintf(f, "%s%.10g", c ? " " : "", plot_at(&r->fields, i, r->fc[cols[c]]));
       fputc('\n', f);
+    }
+    if (r->discrete) { /* the free end: no force, no torque */
+      double p[3];
+      backbone_point(r, s, r->nnode, p);
+      fprintf(f, "%.10g %.10g %.10g %.10g 0 0 0 0 0 0\n", r->L, p[0], p[1], p[2]);
     }
     fputs("\n\n", f);
   }
@@ -117,8 +141,21 @@ static double section_width(const run_data *r, int i, int a, int b, double nrm[3
 }
 
 /* outline_AB.dat: the body's silhouette in the plane of axes a, b, one closed
- * polygon (one side head to tail, the other back) per snapshot drawn. */
+ * polygon (one side head to tail, the other back) per snapshot drawn; for a
+ * discrete run the backbone of the chain. */
 static void write_outline(FILE *f, const run_data *r, int a, int b) {
+  if (r->discrete) { /* the chain: no section widths in body.csv */
+    fprintf(f, "# backbone of the chain (joints, then the free end), one line per snapshot\n");
+    for (int s = 0; s < r->nshown; s++) {
+      for (int k = 0; k < backbone_points(r); k++) {
+        double p[3];
+        backbone_point(r, s, k, p);
+        fprintf(f, "%.10g %.10g\n", p[a], p[b]);
+      }
+      fputs("\n\n", f);
+    }
+    return;
+  }
   int n = r->nnode;
   double *side = malloc(4 * (size_t)n * sizeof *side);
   if (!side) return;
@@ -194,8 +231,10 @@ static const char *gait_name(an_gait_kind g) {
 
 /* The words of the gait and fluid for the figure titles. */
 static void run_words(const run_data *r, char *buf, size_t n) {
-  snprintf(buf, n, "%s gait, %s", gait_name(r->cfg.gait.type),
-           r->cfg.fluid.model == AN_FLUID_VACUUM ? "no fluid" : "Morison fluid");
+  char chain[48] = "";
+  if (r->discrete) snprintf(chain, sizeof chain, ", chain of %d bodies", r->nnode);
+  snprintf(buf, n, "%s gait, %s%s", gait_name(r->cfg.gait.type),
+           r->cfg.fluid.model == AN_FLUID_VACUUM ? "no fluid" : "Morison fluid", chain);
 }
 
 /* Start a figure: terminal, output, the common style. */
@@ -235,9 +274,10 @@ static void pad_range(double *lo, double *hi, double span) {
 static void extent(const run_data *r, int a, double *lo, double *hi) {
   *lo = INFINITY, *hi = -INFINITY;
   for (int s = 0; s < r->nshown; s++)
-    for (int k = 0; k < r->nnode; k++) {
-      double v = plot_at(&r->fields, r->shown[s] * r->nnode + k, r->fc[F_X + a]);
-      *lo = fmin(*lo, v), *hi = fmax(*hi, v);
+    for (int k = 0; k < backbone_points(r); k++) {
+      double p[3];
+      backbone_point(r, s, k, p);
+      *lo = fmin(*lo, p[a]), *hi = fmax(*hi, p[a]);
     }
   for (int i = 0; i < r->head.nrow; i++) {
     double v = plot_at(&r->head, i, r->hc[H_X + a]);
@@ -266,8 +306,9 @@ static void fig_plane(FILE *gp, fig_list *figs, const run_data *r, int b) {
   }
   h = h < 240 ? 240 : h > 900 ? 900 : h;
   fig_begin(gp, figs, b == 1 ? "configurations.png" : "configurations_side.png", 800, h);
-  fprintf(gp, "set title \"Body at the snapshot times, %s view (%s)\"\n",
-          b == 1 ? "top" : "side", words);
+  fprintf(gp, "set title \"%s at the snapshot times, %s view (%s)\"\n",
+          r->discrete ? "Backbone of the chain (joints marked)" : "Body", b == 1 ? "top" : "side",
+          words);
   fprintf(gp, "set xlabel '%s [m]'\nset ylabel '%s [m]'\nset size ratio -1\n", ax[0], ax[b]);
   fprintf(gp, "set xrange [%.6g:%.6g]\nset yrange [%.6g:%.6g]\nset key %s\n", x0, x1, y0, y1,
           below ? "outside bottom center horizontal maxcols 4" : "outside right top");
@@ -275,8 +316,9 @@ static void fig_plane(FILE *gp, fig_list *figs, const run_data *r, int b) {
   fputs("plot \\\n", gp);
   char col[8];
   for (int s = 0; s < r->nshown; s++)
-    fprintf(gp, "  '%s' index %d using 1:2 with lines lw 1.5 lc rgb '%s' title 't = %g s', \\\n",
-            file, s, curve_colour(s, r->nshown, col), snap_time(r, s));
+    fprintf(gp, "  '%s' index %d using 1:2 with %s lc rgb '%s' title 't = %g s', \\\n", file, s,
+            r->discrete ? "linespoints lw 2 pt 7 ps 0.5" : "lines lw 1.5",
+            curve_colour(s, r->nshown, col), snap_time(r, s));
   fprintf(gp, "  'snaps.dat' every ::0::0 using 2:%d with points pt 7 ps 0.7 lc rgb 'black' "
               "title 'head (X = 0)', \\\n", 2 + b);
   fprintf(gp, "  'head.dat' using 2:%d with lines lw 1 lc rgb '#555555' "
@@ -379,22 +421,28 @@ static void fig_torque(FILE *gp, fig_list *figs, const run_data *r) {
   char words[128];
   run_words(r, words, sizeof words);
   char col[8];
-  fig_begin(gp, figs, "torque.png", 800, 600);
-  fprintf(gp, "set multiplot layout 3,1 title \"Control torque at the probes, section frame (%s)\"\n",
-          words);
-  int wide = 0; /* the longest key, in characters: the right margin that holds it */
+  char key[MAX_SHOWN][48]; /* discrete: joints drawn; continuous: probes */
+  int wide = 0;              /* the longest key, in characters: the right margin that holds it */
   for (int p = 0; p < r->nprobe; p++) {
-    int len = snprintf(col, sizeof col, "%g", r->probe[p]);
+    char *k = p < MAX_SHOWN ? key[p] : col;
+    int len = r->discrete ? snprintf(k, 48, "joint %d, X = %.3g m", r->probe_joint[p], r->probe[p])
+                          : snprintf(k, 48, "X = %g m", r->probe[p]);
     if (len > wide) wide = len;
   }
-  fprintf(gp, "set key outside right top\nset lmargin 12\nset rmargin %d\n", wide + 12);
+  char shown[64] = "";
+  if (r->discrete && r->nprobe < r->njoint)
+    snprintf(shown, sizeof shown, ", %d of the %d joints", r->nprobe, r->njoint);
+  fig_begin(gp, figs, "torque.png", 800, r->nprobe > 6 ? 600 + 30 * (r->nprobe - 6) : 600);
+  fprintf(gp, "set multiplot layout 3,1 title \"%s, section frame (%s%s)\"\n",
+          r->discrete ? "Torque at the joints" : "Control torque at the probes", words, shown);
+  fprintf(gp, "set key outside right top\nset lmargin 12\nset rmargin %d\n", wide + 8);
   for (int c = 0; c < 3; c++) {
     if (c == 2) fputs("set xlabel 't [s]'\n", gp);
     fprintf(gp, "set ylabel 'M_%d [N m]'\nplot ", c + 1);
     for (int p = 0; p < r->nprobe; p++)
       fprintf(gp, "%s'torque.dat' index %d using 1:%d with lines lw 1.5 lc rgb '%s' "
-                  "title 'X = %g m'", p ? ", " : "", p, 2 + c, curve_colour(p, r->nprobe, col),
-              r->probe[p]);
+                  "title '%s'", p ? ", " : "", p, 2 + c, curve_colour(p, r->nprobe, col),
+              p < MAX_SHOWN ? key[p] : "");
     fputc('\n', gp);
   }
   fig_end(gp);
@@ -474,7 +522,8 @@ static void fig_momentum(FILE *gp, fig_list *figs, const run_data *r) {
   double dH = fmax(head_drift(r, H_HX), fmax(head_drift(r, H_HY), head_drift(r, H_HZ)));
   fig_begin(gp, figs, "momentum.png", 800, 500);
   fprintf(gp, "set multiplot layout 2,1 title \"Momentum of the body about O, earth frame "
-              "(%s: conserved)\"\n", words);
+              "(%s: %s)\"\n", words,
+          r->cfg.fluid.model == AN_FLUID_VACUUM ? "conserved" : "not conserved in water");
   fputs("set key outside right top\nset lmargin 12\nset rmargin 11\n", gp);
   fprintf(gp, "set title 'largest change %.2e kg m/s' font ',9'\n"
               "set ylabel 'linear momentum [kg m/s]'\n", dP);
@@ -485,7 +534,45 @@ static void fig_momentum(FILE *gp, fig_list *figs, const run_data *r) {
   fig_end(gp);
 }
 
-/* Write the data files and the gnuplot script of every figure into work. */
+/* The figures anguilla plot can draw. */
+enum { FIG_TOP, FIG_SIDE, FIG_3D, FIG_TWIST, FIG_TWIST_HEAD, FIG_TORQUE, FIG_PROFILES,
+       FIG_MOMENTUM };
+
+/* Write the gnuplot commands of figure which. */
+static void fig_draw(FILE *gp, fig_list *figs, const run_data *r, int which) {
+  switch (which) {
+    case FIG_TOP: fig_plane(gp, figs, r, 1); break;
+    case FIG_SIDE: fig_plane(gp, figs, r, 2); break;
+    case FIG_3D: fig_3d(gp, figs, r); break;
+    case FIG_TWIST: fig_twist(gp, figs, r, 0); break;
+    case FIG_TWIST_HEAD: fig_twist(gp, figs, r, 1); break;
+    case FIG_TORQUE: fig_torque(gp, figs, r); break;
+    case FIG_PROFILES: fig_profiles(gp, figs, r); break;
+    default: fig_momentum(gp, figs, r); break;
+  }
+}
+
+/* The figures the run's files make, in order, into which; their number. */
+static int choose_figures(const run_data *r, int *which) {
+  int n = 0, snaps = r->nshown > 0;
+  if (snaps) which[n++] = FIG_TOP;
+  if (snaps && r->side) which[n++] = FIG_SIDE;
+  if (snaps) which[n++] = FIG_3D;
+  which[n++] = FIG_TWIST;
+  which[n++] = FIG_TWIST_HEAD;
+  if (r->nprobe) which[n++] = FIG_TORQUE;
+  if (snaps && !r->discrete) which[n++] = FIG_PROFILES; /* n, M along X: the continuous body */
+  if (r->discrete || r->cfg.fluid.model == AN_FLUID_VACUUM) which[n++] = FIG_MOMENTUM;
+  return n;
+}
+
+/* The name of the script of the k-th figure into buf (32 bytes). */
+static const char *script_name(int k, char *buf) {
+  snprintf(buf, 32, "figure%02d.gp", k);
+  return buf;
+}
+
+/* Write the data files and one gnuplot script per figure into work. */
 static int write_work(const char *work, const run_data *r, fig_list *figs, char *err,
                       size_t errlen) {
   int snaps = r->nshown > 0;
@@ -495,111 +582,24 @@ static int write_work(const char *work, const run_data *r, fig_list *figs, char 
       (snaps && r->side && write_data(work, "outline_xz.dat", r, write_outline_xz, err, errlen)) ||
       (r->nprobe && write_data(work, "torque.dat", r, write_torque, err, errlen)))
     return -1;
-  char p[PATHLEN];
-  FILE *gp = fopen(plot_join(p, work, SCRIPT), "w");
-  if (!gp) return plot_fail(err, errlen, "%s: %s", p, strerror(errno));
-  fputs("# anguilla plot: the figures of one run (data files in this directory)\n"
-        "set encoding utf8\n"
-        "TERM = strstrt(GPVAL_TERMINALS, 'pngcairo') > 0 ? "
-        "\"pngcairo enhanced font 'DejaVu Sans,10'\" : 'png enhanced'\n", gp);
+  int which[MAX_FIGS], n = choose_figures(r, which);
   figs->n = 0;
-  if (snaps) {
-    fig_plane(gp, figs, r, 1);
-    if (r->side) fig_plane(gp, figs, r, 2);
-    fig_3d(gp, figs, r);
+  for (int k = 0; k < n; k++) {
+    char p[PATHLEN], name[32];
+    FILE *gp = fopen(plot_join(p, work, script_name(k, name)), "w");
+    if (!gp) return plot_fail(err, errlen, "%s: %s", p, strerror(errno));
+    fputs("# anguilla plot: one figure of a run (data files in this directory)\n"
+          "set encoding utf8\n"
+          "TERM = strstrt(GPVAL_TERMINALS, 'pngcairo') > 0 ? "
+          "\"pngcairo enhanced font 'DejaVu Sans,10'\" : 'png enhanced'\n", gp);
+    fig_draw(gp, figs, r, which[k]);
+    int bad = ferror(gp);
+    if (fclose(gp) || bad) return plot_fail(err, errlen, "%s: write error", p);
   }
-  fig_twist(gp, figs, r, 0);
-  fig_twist(gp, figs, r, 1);
-  if (r->nprobe) fig_torque(gp, figs, r);
-  if (snaps) fig_profiles(gp, figs, r);
-  if (r->cfg.fluid.model == AN_FLUID_VACUUM) fig_momentum(gp, figs, r);
-  int bad = ferror(gp);
-  if (fclose(gp) || bad) return plot_fail(err, errlen, "%s: write error", p);
   return 0;
-}
-
-/* ------------------------------------------------------------ gnuplot */
-
-/* 0 when an executable gnuplot is on PATH, else -1 with a message (plot.h). */
-int plot_check_gnuplot(char *err, size_t errlen) {
-  const char *path = getenv("PATH");
-  char dir[PATHLEN], p[PATHLEN];
-  for (const char *s = path ? path : ""; *s;) {
-    size_t n = strcspn(s, ":");
-    snprintf(dir, sizeof dir, "%.*s", (int)n, n ? s : ".");
-    if (!access(plot_join(p, dir, "gnuplot"), X_OK)) return 0;
-    s += n + (s[n] == ':');
-  }
-  return plot_fail(err, errlen, "gnuplot not found on PATH (install it: apt-get install gnuplot-nox, "
-                           "or sh scripts/install-deps.sh)");
-}
-
-/* The last non-empty line of work/gnuplot.log into buf. */
-static void last_log_line(const char *work, char *buf, size_t n) {
-  char p[PATHLEN], line[512];
-  snprintf(buf, n, "no message");
-  FILE *f = fopen(plot_join(p, work, LOG), "r");
-  if (!f) return;
-  while (fgets(line, sizeof line, f)) {
-    line[strcspn(line, "\r\n")] = '\0';
-    if (line[strspn(line, " \t^")]) snprintf(buf, n, "%s", line);
-  }
-  fclose(f);
-}
-
-/* Run gnuplot on the script in the work directory; 0 when it succeeded. */
-static int run_gnuplot(const char *work, char *err, size_t errlen) {
-  fflush(stdout);
-  fflush(stderr);
-  pid_t pid = fork();
-  if (pid < 0) return plot_fail(err, errlen, "cannot start gnuplot: %s", strerror(errno));
-  if (pid == 0) {
-    if (chdir(work)) _exit(126);
-    int in = open("/dev/null", O_RDONLY), out = open(LOG, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (in < 0 || out < 0 || dup2(in, 0) < 0 || dup2(out, 1) < 0 || dup2(out, 2) < 0) _exit(126);
-    execlp("gnuplot", "gnuplot", SCRIPT, (char *)NULL);
-    _exit(127);
-  }
-  int st;
-  while (waitpid(pid, &st, 0) < 0)
-    if (errno != EINTR) return plot_fail(err, errlen, "gnuplot: %s", strerror(errno));
-  if (WIFEXITED(st) && WEXITSTATUS(st) == 0) return 0;
-  char msg[512];
-  last_log_line(work, msg, sizeof msg);
-  if (WIFEXITED(st) && WEXITSTATUS(st) == 127)
-    return plot_fail(err, errlen, "cannot run gnuplot (not found on PATH)");
-  return plot_fail(err, errlen, "gnuplot failed: %s", msg);
 }
 
 /* ------------------------------------------------------ directories */
-
-/* Create directory path and its missing parents. */
-static int make_dirs(const char *path, char *err, size_t errlen) {
-  char p[PATHLEN];
-  snprintf(p, sizeof p, "%s", path);
-  for (char *s = p + 1;; s++) {
-    if (*s && *s != '/') continue;
-    char c = *s;
-    *s = '\0';
-    if (mkdir(p, 0777) && errno != EEXIST) return plot_fail(err, errlen, "%s: %s", p, strerror(errno));
-    *s = c;
-    if (!c) break;
-  }
-  struct stat st;
-  if (stat(path, &st) || !S_ISDIR(st.st_mode)) return plot_fail(err, errlen, "%s: not a directory", path);
-  return 0;
-}
-
-/* Remove the work directory and the files in it. */
-static void remove_work(const char *work) {
-  DIR *d = opendir(work);
-  if (!d) return;
-  char p[PATHLEN];
-  for (struct dirent *e; (e = readdir(d));)
-    if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) unlink(plot_join(p, work, e->d_name));
-  closedir(d);
-  rmdir(work);
-}
 
 /* Move every figure drawn from the work directory into figdir. */
 static int publish(const char *work, const char *figdir, const fig_list *figs, char *err,
@@ -615,16 +615,20 @@ static int publish(const char *work, const char *figdir, const fig_list *figs, c
   return 0;
 }
 
-/* Draw the figures of the loaded run into figdir. */
+/* Draw the figures of the loaded run into figdir: one gnuplot child per
+ * figure, each with its time limit. */
 static int draw(const run_data *r, const char *figdir, fig_list *figs, char *err, size_t errlen) {
   char work[PATHLEN];
-  if (make_dirs(figdir, err, errlen)) return -1;
-  snprintf(work, sizeof work, "%s/.anguilla-plot-XXXXXX", figdir);
-  if (!mkdtemp(work)) return plot_fail(err, errlen, "%s: %s", work, strerror(errno));
+  if (plot_make_dirs(figdir, err, errlen) ||
+      plot_work_dir(figdir, "plot", work, sizeof work, err, errlen))
+    return -1;
   int rc = write_work(work, r, figs, err, errlen);
-  if (!rc) rc = run_gnuplot(work, err, errlen);
+  for (int k = 0; !rc && k < figs->n; k++) {
+    char script[32];
+    rc = plot_gnuplot(work, script_name(k, script), figs->name[k], err, errlen);
+  }
   if (!rc) rc = publish(work, figdir, figs, err, errlen);
-  remove_work(work);
+  plot_remove_work(work);
   return rc;
 }
 
@@ -648,7 +652,10 @@ int plot_run_dir(const char *outdir, const char *figdir, int quiet) {
     for (int k = 0; k < figs.n; k++) printf(" %s", figs.name[k]);
     printf("\n");
     if (!r.nshown) printf("  (fields.csv has no snapshot: no configuration or profile figure)\n");
-    if (!r.nprobe) printf("  (torque.csv has no probe: no torque figure)\n");
+    if (!r.nprobe) printf("  (torque.csv has no %s: no torque figure)\n", r.discrete ? "joint" : "probe");
+    if (r.discrete)
+      printf("  (discrete run: profiles.png skipped, n and M along X belong to the continuous "
+             "body; the joint torques are in torque.png)\n");
   }
   plot_run_free(&r);
   return rc ? 2 : 0;

@@ -1,6 +1,8 @@
-/* Helpers of the command-line suites (test_cli.c, test_cli_errors.c): run
- * the binary, read its CSV and JSON files, check bad-input refusals.  Include
- * after #define _XOPEN_SOURCE 700 (nftw, mkdtemp). */
+/* Helpers of the command-line suites (test_cli.c, test_cli_errors.c,
+ * test_plot.c, test_commands.c, test_reliability.c): run the binary (through
+ * tests/runner.h), read its CSV and JSON files, check bad-input refusals.
+ * Include after #define _XOPEN_SOURCE 700 (nftw, mkdtemp); a suite may
+ * #define SCRATCH_PREFIX first for its own scratch directories. */
 #ifndef AN_CLITEST_H
 #define AN_CLITEST_H
 
@@ -14,10 +16,11 @@
 #include <unistd.h>
 
 #include "testutil.h"
+#include "runner.h"
 
 #define MAX_ARGS 64
 #define PATH_LEN 512
-#define RUN_TIMEOUT_S 60 /* a run that takes longer is killed (SIGALRM) */
+#define RUN_TIMEOUT_S RN_TIMEOUT_S /* a run that takes longer is killed */
 
 /* Overrides that make every example a run of a few milliseconds. */
 __attribute__((unused)) static const char *const FAST[] = {
@@ -44,7 +47,9 @@ __attribute__((unused)) static const char *const BODY_HEADER = "X,b,c,rhoA,rhoJ1
 /* ------------------------------------------------------------- fixtures */
 
 /* the scratch directory of each test: tests/scratch.h */
+#ifndef SCRATCH_PREFIX
 #define SCRATCH_PREFIX "/tmp/anguilla_cli_XXXXXX"
+#endif
 #include "scratch.h"
 
 /* dir/name of the scratch directory into buf. */
@@ -77,6 +82,16 @@ static inline void assert_same_file(const char *a, const char *b) {
   free(y);
 }
 
+/* Assert that dir holds no hidden (temporary) entry. */
+static inline void assert_no_hidden(const char *dir) {
+  DIR *d = opendir(dir);
+  assert_non_null(d);
+  for (struct dirent *e; (e = readdir(d));)
+    if (e->d_name[0] == '.' && strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
+      fail_msg("temporary entry %s/%s left behind", dir, e->d_name);
+  closedir(d);
+}
+
 /* Assert that the directory holds all the files of a run and no hidden
  * (temporary) entry. */
 static inline void assert_run_files(const char *dir) {
@@ -85,13 +100,7 @@ static inline void assert_run_files(const char *dir) {
     path_join(p, dir, RUN_FILES[k]);
     if (!exists(p)) fail_msg("%s was not written", p);
   }
-  DIR *d = opendir(dir);
-  assert_non_null(d);
-  struct dirent *e;
-  while ((e = readdir(d)))
-    if (e->d_name[0] == '.' && strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
-      fail_msg("temporary file %s/%s left behind", dir, e->d_name);
-  closedir(d);
+  assert_no_hidden(dir);
 }
 
 /* Every entry of a directory with its content. */
@@ -141,6 +150,43 @@ static inline void assert_dir_unchanged(const char *dir, const dir_snap *before)
   snap_free(&now);
 }
 
+/* ------------------------------------------------------------- gnuplot */
+
+/* Whether an executable gnuplot is on PATH. */
+static inline int have_gnuplot(void) {
+  const char *path = getenv("PATH");
+  char dir[PATH_LEN], p[PATH_LEN];
+  for (const char *s = path ? path : ""; *s;) {
+    size_t n = strcspn(s, ":");
+    snprintf(dir, sizeof dir, "%.*s", (int)n, n ? s : ".");
+    int len = snprintf(p, sizeof p, "%s/gnuplot", dir);
+    if (len > 0 && len < (int)sizeof p && !access(p, X_OK)) return 1;
+    s += n + (s[n] == ':');
+  }
+  return 0;
+}
+
+/* Skip the test when gnuplot is not installed. */
+static inline void need_gnuplot(void) {
+  if (!have_gnuplot()) {
+    print_message("gnuplot not on PATH: figure test skipped\n");
+    skip();
+  }
+}
+
+/* An executable fake gnuplot dir/bin/gnuplot running the shell body; returns
+ * the PATH that finds it first (in buf). */
+static inline const char *fake_gnuplot(const fx *f, const char *body, char *buf) {
+  char bin[PATH_LEN], p[PATH_LEN], text[512];
+  path_join(bin, f->dir, "bin");
+  assert_int_equal(mkdir(bin, 0755), 0);
+  snprintf(text, sizeof text, "#!/bin/sh\n%s\n", body);
+  spit(path_join(p, bin, "gnuplot"), text);
+  assert_int_equal(chmod(p, 0755), 0);
+  if (snprintf(buf, PATH_LEN, "%.400s:/usr/bin:/bin", bin) >= PATH_LEN) fail_msg("path too long");
+  return buf;
+}
+
 /* ------------------------------------------------------------- processes */
 
 /* A command line for the binary under test. */
@@ -179,38 +225,37 @@ static inline void args_fast(args *a) {
   for (int i = 0; i < NFAST; i++) args_add(a, FAST[i], NULL);
 }
 
-/* Run the command line with stdout and stderr captured in files of the
- * scratch directory; fails the test if the program does not exit normally. */
-static inline result run_args(const fx *f, const args *a) {
-  char po[PATH_LEN], pe[PATH_LEN];
-  in_dir(f, "stdout.txt", po);
-  in_dir(f, "stderr.txt", pe);
-  fflush(stdout);
-  fflush(stderr);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    int fo = open(po, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    int fe = open(pe, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0) _exit(127);
-    close(fo);
-    close(fe);
-    alarm(RUN_TIMEOUT_S);
-    execv(a->v[0], (char *const *)a->v);
-    _exit(127);
-  }
-  int ws;
-  assert_int_equal(waitpid(pid, &ws, 0), pid);
-  result r;
-  r.out = slurp(po, NULL);
-  r.err = slurp(pe, NULL);
-  unlink(po);
-  unlink(pe);
-  if (!WIFEXITED(ws)) fail_msg("%s killed by signal %d; stderr: %s", a->v[0], WTERMSIG(ws), r.err);
-  r.status = WEXITSTATUS(ws);
-  if (r.status == 127) fail_msg("cannot execute %s (set ANGUILLA)", a->v[0]);
+/* Run the command line with PATH replaced by path (NULL: inherited) and
+ * stdout, stderr captured (tests/runner.h); fails the test if the program
+ * does not exit by itself within timeout_s seconds. */
+static inline result run_args_within(const fx *f, const args *a, const char *path, int timeout_s) {
+  (void)f;
+  rn_cmd c = {a->v, NULL, NULL, NULL, NULL, path, timeout_s};
+  rn_result x = rn_run(&c);
+  result r = {rn_exit_code(&x, a->v[0]), x.out, x.err};
   return r;
 }
+
+/* Run the command line with PATH path, stdout and stderr captured, within
+ * RUN_TIMEOUT_S. */
+static inline result run_args_path(const fx *f, const args *a, const char *path) {
+  return run_args_within(f, a, path, RUN_TIMEOUT_S);
+}
+
+/* Run the command line with PATH path and ANGUILLA_GNUPLOT_TIMEOUT = limit
+ * (seconds) for its gnuplot children; fails the test unless it ends by itself
+ * within 20 s (a hung fake gnuplot sleeps 30 s). */
+static inline result run_args_gnuplot_limit(const fx *f, const args *a, const char *path,
+                                            const char *limit) {
+  assert_int_equal(setenv("ANGUILLA_GNUPLOT_TIMEOUT", limit, 1), 0);
+  result r = run_args_within(f, a, path, 20);
+  unsetenv("ANGUILLA_GNUPLOT_TIMEOUT");
+  return r;
+}
+
+/* Run the command line with stdout and stderr captured; fails the test if the
+ * program does not exit normally. */
+static inline result run_args(const fx *f, const args *a) { return run_args_path(f, a, NULL); }
 
 /* Release a result. */
 static inline void result_free(result *r) {
