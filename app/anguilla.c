@@ -212,11 +212,6 @@ static int cmd_run(int argc, char **argv) {
   }
   free(sets);
   an_config_resolve(&cfg);
-  if (plot && cfg.body.discretization) {
-    fprintf(stderr, "anguilla run: --plot: not available for body.discretization: discrete\n");
-    an_config_free(&cfg);
-    return 2;
-  }
   an_sink *sink = an_sink_files(outdir, err, sizeof err);
   if (!sink) {
     fprintf(stderr, "anguilla: %s\n", err);

@@ -230,7 +230,7 @@ static inline void args_fast(args *a) {
  * does not exit by itself within timeout_s seconds. */
 static inline result run_args_within(const fx *f, const args *a, const char *path, int timeout_s) {
   (void)f;
-  rn_cmd c = {a->v, NULL, NULL, NULL, NULL, path, timeout_s};
+  rn_cmd c = {.argv = a->v, .path = path, .timeout_s = timeout_s};
   rn_result x = rn_run(&c);
   result r = {rn_exit_code(&x, a->v[0]), x.out, x.err};
   return r;

@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/types.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -29,6 +30,9 @@ typedef struct {
                               /dev/null for rn_start) */
   const char *path;        /* PATH of the child (NULL: inherited) */
   int timeout_s;           /* limit of rn_run (0: RN_TIMEOUT_S) */
+  long fsize;              /* > 0: the child's files are limited to fsize bytes (RLIMIT_FSIZE,
+                              SIGXFSZ ignored: a write past it fails with EFBIG, as a full
+                              disk fails with ENOSPC) */
 } rn_cmd;
 
 /* How a child ended, and what it printed (rn_run, streams not sent to files). */
@@ -83,6 +87,11 @@ static inline pid_t rn_spawn(const rn_cmd *c, int fo, int fe) {
   if (fe >= 0 ? dup2(fe, 2) < 0 : rn_redirect(c->err ? c->err : "/dev/null", w, 2)) _exit(127);
   if (c->path && setenv("PATH", c->path, 1)) _exit(127);
   if (c->cwd && chdir(c->cwd)) _exit(127);
+  if (c->fsize > 0) {
+    struct rlimit rl = {(rlim_t)c->fsize, (rlim_t)c->fsize};
+    signal(SIGXFSZ, SIG_IGN);
+    if (setrlimit(RLIMIT_FSIZE, &rl)) _exit(127);
+  }
   signal(SIGINT, SIG_DFL);
   signal(SIGTERM, SIG_DFL);
   execv(exe, (char *const *)c->argv);

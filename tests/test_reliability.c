@@ -51,8 +51,8 @@ static pid_t spawn(const char *dir, const char *cwd, const char *const *argv) {
   }
   v[n] = NULL;
   char po[PATH_LEN], pe[PATH_LEN];
-  rn_cmd c = {v, cwd, NULL, path_join(po, dir, "stdout.txt"), path_join(pe, dir, "stderr.txt"),
-              NULL, WAIT_S};
+  rn_cmd c = {.argv = v, .cwd = cwd, .out = path_join(po, dir, "stdout.txt"),
+              .err = path_join(pe, dir, "stderr.txt"), .timeout_s = WAIT_S};
   return rn_start(&c);
 }
 

@@ -7,7 +7,6 @@
 #define _XOPEN_SOURCE 700
 #include <math.h>
 #include <signal.h>
-#include <sys/resource.h>
 #include <time.h>
 
 #include "clitest.h"
@@ -31,37 +30,20 @@ static long file_size(const char *path) {
  * stderr into the scratch directory's stdout.txt and stderr.txt; when fsize
  * > 0 its files are limited to fsize bytes (writes past it fail with EFBIG). */
 static pid_t spawn_run(const fx *f, const char *const *argv, long fsize) {
-  char po[PATH_LEN], pe[PATH_LEN];
-  in_dir(f, "stdout.txt", po);
-  in_dir(f, "stderr.txt", pe);
-  fflush(stdout);
-  fflush(stderr);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    int fo = open(po, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    int fe = open(pe, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0) _exit(127);
-    if (fsize > 0) {
-      struct rlimit rl = {(rlim_t)fsize, (rlim_t)fsize};
-      signal(SIGXFSZ, SIG_IGN);
-      if (setrlimit(RLIMIT_FSIZE, &rl)) _exit(127);
-    }
-    const char *v[MAX_ARGS + 2] = {binary()};
-    for (int i = 0; argv[i] && i < MAX_ARGS; i++) v[i + 1] = argv[i];
-    alarm(RUN_TIMEOUT_S);
-    execv(v[0], (char *const *)v);
-    _exit(127);
-  }
-  return pid;
+  static char po[PATH_LEN], pe[PATH_LEN];
+  const char *v[MAX_ARGS + 2] = {binary()};
+  for (int i = 0; argv[i] && i < MAX_ARGS; i++) v[i + 1] = argv[i];
+  rn_cmd c = {.argv = v, .out = in_dir(f, "stdout.txt", po), .err = in_dir(f, "stderr.txt", pe),
+              .fsize = fsize};
+  return rn_start(&c);
 }
 
 /* Wait for pid: its exit status (fails the test when it was killed). */
 static int wait_exit(pid_t pid) {
-  int ws;
-  assert_int_equal(waitpid(pid, &ws, 0), pid);
-  if (!WIFEXITED(ws)) fail_msg("killed by signal %d", WTERMSIG(ws));
-  return WEXITSTATUS(ws);
+  rn_result r = rn_wait(pid, RUN_TIMEOUT_S);
+  if (r.code < 0) fail_msg("killed by signal %d%s", r.sig, r.timed_out ? " (timed out)" : "");
+  rn_free(&r);
+  return r.code;
 }
 
 /* Wait until path exists and has grown past bytes (the run is under way). */
@@ -227,6 +209,20 @@ static void test_discrete_dopri5(void **state) {
   assert_int_equal(h.nrows, 5);
   for (int i = 0; i < 5; i++) assert_true(csv_at(&h, i, 0) == 0.5 * i);
   csv_free(&h);
+}
+
+/* `run --plot` draws a discrete run's figures, as `plot` does. */
+static void test_discrete_run_plot(void **state) {
+  need_gnuplot();
+  fx *f = *state;
+  char out[PATH_LEN], p[PATH_LEN];
+  in_dir(f, "out", out);
+  const char *extra[] = {"--quiet", "--plot", DISCRETE, "--set", "numerics.t_end=0.5", NULL};
+  result r = run_empty(f, out, extra);
+  if (r.status != 0) fail_msg("exit %d: %s", r.status, r.err);
+  result_free(&r);
+  assert_true(exists(path_join(p, out, "configurations.png")));
+  assert_true(exists(path_join(p, out, "torque.png")));
 }
 
 /* 2. A discrete run that blows up says so: exit 1, "failed: ... at t =" on
@@ -444,6 +440,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_write_failure_discrete, setup, teardown),
       cmocka_unit_test_setup_teardown(test_discrete_schedule, setup, teardown),
       cmocka_unit_test_setup_teardown(test_discrete_dopri5, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_discrete_run_plot, setup, teardown),
       cmocka_unit_test_setup_teardown(test_discrete_failure_reported, setup, teardown),
       cmocka_unit_test_setup_teardown(test_busy_outdir, setup, teardown),
       cmocka_unit_test_setup_teardown(test_nan_is_failure, setup, teardown),
