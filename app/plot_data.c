@@ -233,9 +233,9 @@ static int group_probes(run_data *r, char *err, size_t errlen) {
     int k = 0;
     while (k < r->nprobe && r->probe[k] != X) k++;
     if (k < r->nprobe) continue;
-    if (r->nprobe == AN_MAX_LIST)
+    if (r->nprobe == MAX_PROBES)
       return plot_fail(err, errlen, "%s:%ld: more than %d probe abscissas", r->path[2], t->line[i],
-                  AN_MAX_LIST);
+                  MAX_PROBES);
     r->probe[r->nprobe++] = X;
   }
   return 0;

@@ -10,6 +10,7 @@
 #define PATHLEN 4096
 #define MAX_COLS 256   /* columns of a CSV file */
 #define MAX_SHOWN 12   /* snapshots drawn in the configuration and profile figures */
+#define MAX_PROBES 256 /* probe abscissas of torque.csv read by plot */
 
 /* A CSV file: its header names and numeric rows, with their line numbers. */
 typedef struct {
@@ -37,7 +38,7 @@ typedef struct {
   int nsnap, nnode;       /* snapshots of fields.csv, nodes in each */
   int nshown, shown[MAX_SHOWN];
   int nprobe;             /* distinct abscissas of torque.csv */
-  double probe[AN_MAX_LIST];
+  double probe[MAX_PROBES];
   double L;               /* X of the last node */
   int side;               /* the head leaves its initial horizontal plane */
 } run_data;

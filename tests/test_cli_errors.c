@@ -53,17 +53,17 @@ static void test_bad_short_length(void **state) {
                  "body.length");
 }
 
-/* Bad input: --set of an unknown key, located in the "--set" pseudo-file. */
+/* Bad input: --set of an unknown key, located in the "--set #1 (...)" pseudo-file. */
 static void test_bad_set_unknown_key(void **state) {
   const char *argv[] = {"examples/spiral.yaml", "--set", "numerics.nodez=5"};
-  where w = {"--set", 1, 0, "numerics.nodez", NULL};
+  where w = {"--set #1 (numerics.nodez=5)", 1, 0, "numerics.nodez", NULL};
   check_bad(*state, argv, 3, &w);
 }
 
 /* Bad input: --set without '='. */
 static void test_bad_set_no_equals(void **state) {
   const char *argv[] = {"examples/spiral.yaml", "--set", "numerics.nodes"};
-  where w = {"--set", 1, 0, "numerics.nodes", NULL};
+  where w = {"--set #1 (numerics.nodes)", 1, 0, "numerics.nodes", NULL};
   check_bad(*state, argv, 3, &w);
 }
 

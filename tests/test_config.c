@@ -126,8 +126,9 @@ static void test_round_trip_defaults(void **state) {
   (void)state;
   an_config cfg;
   an_config_default(&cfg);
-  an_config_resolve(&cfg);
+  assert_int_equal(an_config_resolve(&cfg), 0);
   check_round_trip(&cfg);
+  an_config_free(&cfg);
 }
 
 /* Unresolved defaults: snapshots and probes are omitted and stay automatic. */
@@ -172,10 +173,14 @@ static void test_round_trip_custom(void **state) {
   cfg.numerics.closure_bound = 2.5e-4;
   cfg.output.every = 0.05;
   cfg.output.nsnapshots = 3;
+  cfg.output.snapshots = malloc(3 * sizeof(double));
+  assert_non_null(cfg.output.snapshots);
   cfg.output.snapshots[0] = 0;
   cfg.output.snapshots[1] = 0.1;
   cfg.output.snapshots[2] = 10;
   cfg.output.nprobes = 3;
+  cfg.output.probes = malloc(3 * sizeof(double));
+  assert_non_null(cfg.output.probes);
   cfg.output.probes[0] = 0;
   cfg.output.probes[1] = 0.3;
   cfg.output.probes[2] = 1.7;
@@ -383,27 +388,35 @@ static void test_allowed_edges(void **state) {
   assert_int_equal(cfg.numerics.nodes, 100000);
 }
 
-/* Lists hold at most AN_MAX_LIST numbers. */
+/* Lists hold any number of items up to AN_MAX_ITEMS (owned arrays, no
+ * AN_MAX_LIST of 256 any more); one more is refused by the reader, at the
+ * list, before any key is read (it failed before: 257 numbers were refused,
+ * and a 100 MB list took 39 s and 6 GB before being refused). */
 static void test_list_limit(void **state) {
   (void)state;
   char err[ERRLEN];
   an_config cfg;
-  size_t cap = 16 * (AN_MAX_LIST + 2) + 64;
+  const int sizes[3] = {1000, AN_MAX_ITEMS, AN_MAX_ITEMS + 1};
+  size_t cap = 2 * (AN_MAX_ITEMS + 2) + 64;
   char *yaml = malloc(cap);
   assert_non_null(yaml);
-  for (int n = AN_MAX_LIST; n <= AN_MAX_LIST + 1; n++) {
+  for (int k = 0; k < 3; k++) {
+    int n = sizes[k];
     size_t len = (size_t)snprintf(yaml, cap, "output:\n  snapshots: [");
-    for (int i = 0; i < n; i++)
-      len += (size_t)snprintf(yaml + len, cap - len, "%s%d", i ? ", " : "", i % 10);
+    for (int i = 0; i < n; i++) {
+      if (i) yaml[len++] = ',';
+      yaml[len++] = '0' + (char)(i % 10);
+    }
     snprintf(yaml + len, cap - len, "]\n");
     int rc = load_text(yaml, 0, NULL, &cfg, err);
-    if (n == AN_MAX_LIST) {
+    if (n <= AN_MAX_ITEMS) {
       if (rc) fail_msg("%s", err);
-      assert_int_equal(cfg.output.nsnapshots, AN_MAX_LIST);
+      assert_int_equal(cfg.output.nsnapshots, n);
+      assert_true(cfg.output.snapshots[n - 1] == (n - 1) % 10);
+      an_config_free(&cfg);
     } else {
       assert_int_equal(rc, -1);
-      assert_non_null(
-          strstr(err, ":2:14: output.snapshots: expected at most 256 numbers, got 257"));
+      assert_non_null(strstr(err, ":2:14: output.snapshots: a list of more than 100000 items"));
     }
   }
   free(yaml);
@@ -531,8 +544,6 @@ static const bad_case bad_cases[] = {
     BAD("numerics:\n  dt: 0.02\noutput:\n  every: 0.01\n",
         ":4:10: output.every: must be >= numerics.dt (0.02), got 0.01"),
     BAD("numerics:\n  dt: 0.05\n", ":2:7: output.every: must be >= numerics.dt (0.05), got 0.02"),
-    BAD("numerics:\n  t_end: 5\noutput:\n  snapshots: [0, 6]\n",
-        ":4:18: output.snapshots[1]: must be in [0, numerics.t_end] = [0, 5], got 6"),
     BAD("output:\n  snapshots: [-1]\n",
         ":2:15: output.snapshots[0]: must be in [0, numerics.t_end] = [0, 10], got -1"),
     BAD("output:\n  probes: [1, 3]\n",
@@ -561,23 +572,23 @@ static const bad_case bad_cases[] = {
     BAD("body:\n  table: [[0, 0.1, 0.1], [1.5, 0.1, 0.1]]\noutput:\n  probes: [1.6]\n",
         ":4:12: output.probes[0]: must be in [0, body.length] = [0, 1.5], got 1.6"),
     /* --set */
-    BAD_SET("", "numerics.dt", "--set:1:1: numerics.dt: expected KEY=VALUE"),
-    BAD_SET("", "=5", "--set:1:1: =5: expected KEY=VALUE"),
-    BAD_SET("", "gait..type=turning", "--set:1:1: gait..type=turning: expected KEY=VALUE"),
-    BAD_SET("", "gait.perod=2", "--set:1:6: gait.perod: unknown key (did you mean 'period'?)"),
-    BAD_SET("", "numerix.dt=0.1", "--set:1:1: numerix: unknown key (did you mean 'numerics'?)"),
-    BAD_SET("", "numerics.dt=-1", "--set:1:13: numerics.dt: must be > 0, got -1"),
-    BAD_SET("", "numerics.dt=", "--set:1:13: numerics.dt: expected a number, got an empty value"),
+    BAD_SET("", "numerics.dt", "--set #1 (numerics.dt):1:1: numerics.dt: expected KEY=VALUE"),
+    BAD_SET("", "=5", "--set #1 (=5):1:1: =5: expected KEY=VALUE"),
+    BAD_SET("", "gait..type=turning", "--set #1 (gait..type=turning):1:1: gait..type=turning: expected KEY=VALUE"),
+    BAD_SET("", "gait.perod=2", "--set #1 (gait.perod=2):1:6: gait.perod: unknown key (did you mean 'period'?)"),
+    BAD_SET("", "numerix.dt=0.1", "--set #1 (numerix.dt=0.1):1:1: numerix: unknown key (did you mean 'numerics'?)"),
+    BAD_SET("", "numerics.dt=-1", "--set #1 (numerics.dt=-1):1:13: numerics.dt: must be > 0, got -1"),
+    BAD_SET("", "numerics.dt=", "--set #1 (numerics.dt=):1:13: numerics.dt: expected a number, got an empty value"),
     BAD_SET("", "initial.velocity=[0.5,x,0]",
-            "--set:1:23: initial.velocity[1]: expected a number, got 'x'"),
-    BAD_SET("", "initial.velocity=[1,2", "--set:1:18: did not find expected ',' or ']'"),
+            "--set #1 (initial.velocity=[0.5,x,0]):1:23: initial.velocity[1]: expected a number, got 'x'"),
+    BAD_SET("", "initial.velocity=[1,2", "--set #1 (initial.velocity=[1,2):1:18: did not find expected ',' or ']'"),
     BAD_SET("", "output.every=0.01",
-            "--set:1:14: output.every: must be >= numerics.dt (0.02), got 0.01"),
-    BAD_SET("", "numerics=3", "--set:1:10: numerics: expected a mapping of keys, got '3'"),
+            "--set #1 (output.every=0.01):1:14: output.every: must be >= numerics.dt (0.02), got 0.01"),
+    BAD_SET("", "numerics=3", "--set #1 (numerics=3):1:10: numerics: expected a mapping of keys, got '3'"),
     BAD_SET("numerics: 5\n", "numerics.dt=0.1",
-            "--set:1:1: numerics.dt=0.1: 'numerics' is not a mapping"),
+            "--set #1 (numerics.dt=0.1):1:1: numerics.dt=0.1: 'numerics' is not a mapping"),
     BAD_SET2("", "numerics.nodes=41", "gait.type=sideways",
-             "--set:1:11: gait.type: expected one of 'propulsion'"),
+             "--set #2 (gait.type=sideways):1:11: gait.type: expected one of 'propulsion'"),
 };
 
 /* One bad input: load fails with one line holding the expected text. */

@@ -202,10 +202,10 @@ static void test_table_errors(void **state) {
   assert_int_equal(load_yaml("gait:\n  type: table\n", &c, err, sizeof err), -1);
   assert_non_null(strstr(err, ":2:9: gait.file: gait type 'table' needs a CSV file"));
   assert_int_equal(load_yaml("gait:\n  type: table\n  file: /nonexistent.csv\n", &c, err, sizeof err), -1);
-  assert_non_null(strstr(err, "/nonexistent.csv: gait.file: cannot open"));
+  assert_non_null(strstr(err, ":3:9: gait.file: /nonexistent.csv: cannot open"));
   /* a device would never end: refused (found by fuzzing) */
   assert_int_equal(load_yaml("gait:\n  type: table\n  file: /dev/zero\n", &c, err, sizeof err), -1);
-  assert_non_null(strstr(err, "/dev/zero: gait.file: not a regular file"));
+  assert_non_null(strstr(err, ":3:9: gait.file: /dev/zero: not a regular file"));
 }
 
 /* The wave's keys: read, checked, written back. */

@@ -13,11 +13,7 @@
 extern "C" {
 #endif
 
-typedef enum {
-  AN_JOINT_SPHERICAL = 0, /* 3 dof: the joint quaternion, relative angular velocity (child frame) */
-  AN_JOINT_UNIVERSAL = 1, /* 2 dof: yaw about the parent's t3 then pitch about the child's t2 */
-  AN_JOINT_REVOLUTE = 2   /* 1 dof: yaw about t3 (planar) */
-} an_joint_kind;
+/* an_joint_kind: in config.h (body.joint) */
 
 #define AN_CHAIN_NG 6 /* Gauss points per vertebra for the drag */
 

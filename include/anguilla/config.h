@@ -29,15 +29,38 @@ typedef enum {
   AN_GAIT_USER = 6        /* a C callback, an_curvature_fn */
 } an_gait_kind;
 typedef enum { AN_INT_RK4 = 0, AN_INT_DOPRI5 = 1 } an_integrator_kind;
+/* body.discretization: the continuous body, or the chain of vertebrae (chain.h) */
+typedef enum { AN_CONTINUOUS = 0, AN_DISCRETE = 1 } an_discretization;
+/* body.joint: the joints of a discrete body */
+typedef enum {
+  AN_JOINT_SPHERICAL = 0, /* 3 dof: the joint quaternion, relative angular velocity (child frame) */
+  AN_JOINT_UNIVERSAL = 1, /* 2 dof: yaw about the parent's t3 then pitch about the child's t2 */
+  AN_JOINT_REVOLUTE = 2   /* 1 dof: yaw about t3 (planar) */
+} an_joint_kind;
+/* body.control of a discrete body: joints on the gait, or the PD law tracking it */
+typedef enum { AN_CONTROL_GAIT = 0, AN_CONTROL_PD = 1 } an_control_kind;
+
+/* Where one key of a loaded configuration was set (an_config_where). */
+typedef struct {
+  char *key;   /* dotted key, "body.density" (owned) */
+  char *where; /* "FILE:LINE:COLUMN", FILE "--set #N (KEY=VALUE)" for an override (owned) */
+} an_origin;
 
 /* A user curvature-twist law: K_d, its first and second time derivatives at
  * (X, t), in the section frame (K1 twist, K2 and K3 bendings), eq. 46. */
 typedef void (*an_curvature_fn)(double X, double t, void *user, double K[3],
                                 double Kdot[3], double Kddot[3]);
 
-#define AN_MAX_LIST 256 /* snapshots, probes */
 #define AN_MAX_ENV 8    /* coefficients of a wave envelope */
 #define AN_PATH 1024    /* longest file name kept in a configuration */
+/* Limits of the input files (docs/reliability.md): a configuration file and a
+ * gait.file table are read only when regular files or pipes, up to these sizes;
+ * a YAML list or mapping holds at most AN_MAX_ITEMS entries and one YAML text
+ * (the file, or one --set) at most AN_MAX_NODES values in all. */
+#define AN_MAX_CONFIG_BYTES (4u << 20) /* 4 MiB */
+#define AN_MAX_TABLE_BYTES (64u << 20) /* 64 MiB */
+#define AN_MAX_ITEMS 100000
+#define AN_MAX_NODES 1000000
 
 /* One component of the general travelling wave (gait type wave):
  * K = h_o(t) (env(X) sin(2 pi (X/wavelength - t/period) + phase) + offset)
@@ -58,14 +81,14 @@ typedef struct an_config {
     int ntable;     /* rows of table (AN_PROFILE_TABLE) */
     double *table;  /* ntable x 3: X, b, c (semi-axes along t2, t3) [m]; owned */
     double semi_axes[2]; /* ellipsoid: largest b and c [m] */
-    int discretization;  /* 0 continuous, 1 discrete: the chain of anguilla_chain.h */
+    an_discretization discretization; /* continuous, or discrete: the chain of chain.h */
     int vertebrae;       /* discrete: joints (vertebrae after the head) (12) */
-    int joint;           /* discrete: an_joint_kind, 0 spherical, 1 universal, 2 revolute */
-    int control;         /* discrete: 0 gait (joints prescribed), 1 pd (direct dynamics) */
+    an_joint_kind joint; /* discrete: spherical, universal, revolute */
+    an_control_kind control; /* discrete: gait (joints prescribed), pd (direct dynamics) */
     double pd_gains[2];  /* pd: kp [N m/rad], kd [N m s/rad] */
     int feedforward;     /* pd: add the inverse-dynamics torque of the gait */
     int npassive;        /* pd: passive joints (1-based indices in passive) */
-    double passive[AN_MAX_LIST];
+    double *passive;     /* npassive joint indices; owned */
     double stiffness, damping; /* passive joints: tau = -k theta - c nu [N m/rad, N m s/rad] */
   } body;
   struct {
@@ -113,20 +136,35 @@ typedef struct an_config {
   struct {
     double every;    /* sampling of the time series [s] */
     int nsnapshots;  /* -1: automatic (an_config_resolve) */
-    double snapshots[AN_MAX_LIST]; /* times of the fields [s] */
+    double *snapshots; /* nsnapshots times of the fields [s]; owned */
     int nprobes;     /* -1: automatic, [L/2] */
-    double probes[AN_MAX_LIST];    /* abscissas of the torque series [m] */
+    double *probes;  /* nprobes abscissas of the torque series [m]; owned */
   } output;
+  /* What the loader noted (owned; an_config_copy copies them, an_config_free frees them). */
+  int nwarnings;      /* results likely wrong, or input set aside: one line each, */
+  char **warnings;    /* "KEY: ..." (summary.json's warnings, printed on stderr) */
+  int norigins;       /* where each key given was set, for later messages */
+  an_origin *origins;
 } an_config;
 
 /* Fill cfg with the paper's defaults (spiral gait, section IX); table = NULL. */
 void an_config_default(an_config *cfg);
 /* Apply the per-gait-type defaults (offsets, times) for cfg->gait.type. */
 void an_config_gait_defaults(an_config *cfg);
-/* Release what cfg owns (the tables). */
+/* Release what cfg owns (tables, lists, warnings, origins). */
 void an_config_free(an_config *cfg);
-/* Deep copy src into dst (dst's previous content is not freed). */
+/* Deep copy src into dst (dst's previous content is not freed); -1 when out
+ * of memory, with dst holding nothing to free. */
 int an_config_copy(an_config *dst, const an_config *src);
+/* Where key ("body.density") was set, "FILE:LINE:COLUMN" in buf (n bytes):
+ * 0, or -1 with "" in buf when the key was not given (its default). */
+int an_config_where(const an_config *cfg, const char *key, char *buf, size_t n);
+/* Append a warning line to cfg->warnings (printf format); -1 when out of memory. */
+int an_config_warn(an_config *cfg, const char *fmt, ...)
+#ifdef __GNUC__
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
 
 
 /* ------------------------------------------------------------ config files */
@@ -139,8 +177,9 @@ int an_config_load(an_config *cfg, const char *path, int nset,
                    char *const *sets, char *err, size_t errlen);
 /* Write the fully resolved configuration as YAML (loadable again). */
 int an_config_write_yaml(const an_config *cfg, FILE *f);
-/* Fill what is automatic: probes [L/2] and snapshots if none were given. */
-void an_config_resolve(an_config *cfg);
+/* Fill what is automatic: probes [L/2] and snapshots if none were given
+ * (allocated); -1 when out of memory. */
+int an_config_resolve(an_config *cfg);
 
 #ifdef __cplusplus
 }

@@ -105,22 +105,62 @@ int cfg_get_times(const node *v, const char *key, double *t, ctx *c) {
   return 0;
 }
 
-/* Read a list of at most AN_MAX_LIST numbers into out, its length into *count. */
-int cfg_get_list(const node *v, const char *key, double *out, int *count, ctx *c) {
+/* Read a list of numbers into a malloc'd *out (owned by the config; NULL for
+ * an empty list), its length into *count.  The tree holds at most
+ * AN_MAX_ITEMS items in a list (cfgtree.c). */
+int cfg_get_list(const node *v, const char *key, double **out, int *count, ctx *c) {
   char buf[96], sub[KEY_LEN + 32];
   if (v->kind != NODE_SEQUENCE)
     return cfg_fail(c, v, key, "expected a list of numbers, got %s",
                     cfg_describe(v, buf, sizeof buf));
-  if (v->n > AN_MAX_LIST)
-    return cfg_fail(c, v, key, "expected at most %d numbers, got %zu", AN_MAX_LIST, v->n);
-  double x[AN_MAX_LIST];
+  double *x = v->n ? malloc(v->n * sizeof *x) : NULL;
+  if (v->n && !x) return cfg_fail(c, v, key, "out of memory");
   for (size_t i = 0; i < v->n; i++) {
     cfg_item_key(sub, sizeof sub, key, i);
-    if (cfg_get_number(v->item[i], sub, "a number", &x[i], c)) return -1;
+    if (cfg_get_number(v->item[i], sub, "a number", &x[i], c)) {
+      free(x);
+      return -1;
+    }
   }
-  memcpy(out, x, v->n * sizeof x[0]);
+  free(*out);
+  *out = x;
   *count = (int)v->n;
   return 0;
+}
+
+/* Levenshtein distance between a and b (large when either is very long). */
+static size_t edit_distance(const char *a, const char *b) {
+  enum { MAXLEN = 64 };
+  size_t la = strlen(a), lb = strlen(b);
+  if (la > MAXLEN || lb > MAXLEN) return (size_t)-1;
+  size_t prev[MAXLEN + 1], cur[MAXLEN + 1];
+  for (size_t j = 0; j <= lb; j++)
+    prev[j] = j;
+  for (size_t i = 1; i <= la; i++) {
+    cur[0] = i;
+    for (size_t j = 1; j <= lb; j++) {
+      size_t sub = prev[j - 1] + (a[i - 1] != b[j - 1]);
+      size_t del = prev[j] + 1, ins = cur[j - 1] + 1;
+      cur[j] = sub < del ? (sub < ins ? sub : ins) : (del < ins ? del : ins);
+    }
+    memcpy(prev, cur, (lb + 1) * sizeof cur[0]);
+  }
+  return prev[lb];
+}
+
+/* The name of names nearest to name, within MAX_SUGGEST edits and closer
+ * than its own length (no guess for a word unlike any), or NULL. */
+static const char *nearest_name(const char *name, const char *const *names, int n) {
+  const char *best = NULL;
+  size_t bestd = MAX_SUGGEST + 1;
+  for (int i = 0; i < n; i++) {
+    size_t d = edit_distance(name, names[i]);
+    if (d < bestd && d < strlen(names[i])) {
+      bestd = d;
+      best = names[i];
+    }
+  }
+  return best;
 }
 
 /* Read an enum by name; its index into names is the value. */
@@ -136,6 +176,10 @@ int cfg_get_choice(const node *v, const char *key, const char *const *names, int
   size_t len = 0;
   for (int i = 0; i < n && len < sizeof list; i++)
     len += (size_t)snprintf(list + len, sizeof list - len, "%s'%s'", i ? ", " : "", names[i]);
+  const char *best = v->kind == NODE_SCALAR ? nearest_name(v->text, names, n) : NULL;
+  if (best)
+    return cfg_fail(c, v, key, "expected one of %s, got %s (did you mean '%s'?)", list,
+                    cfg_describe(v, buf, sizeof buf), best);
   return cfg_fail(c, v, key, "expected one of %s, got %s", list, cfg_describe(v, buf, sizeof buf));
 }
 
@@ -220,38 +264,10 @@ int cfg_get_bool(const node *v, const char *key, int *out, ctx *c) {
   return cfg_fail(c, v, key, "expected true or false, got %s", cfg_describe(v, buf, sizeof buf));
 }
 
-/* Levenshtein distance between a and b (large when either is very long). */
-static size_t edit_distance(const char *a, const char *b) {
-  enum { MAXLEN = 64 };
-  size_t la = strlen(a), lb = strlen(b);
-  if (la > MAXLEN || lb > MAXLEN) return (size_t)-1;
-  size_t prev[MAXLEN + 1], cur[MAXLEN + 1];
-  for (size_t j = 0; j <= lb; j++)
-    prev[j] = j;
-  for (size_t i = 1; i <= la; i++) {
-    cur[0] = i;
-    for (size_t j = 1; j <= lb; j++) {
-      size_t sub = prev[j - 1] + (a[i - 1] != b[j - 1]);
-      size_t del = prev[j] + 1, ins = cur[j - 1] + 1;
-      cur[j] = sub < del ? (sub < ins ? sub : ins) : (del < ins ? del : ins);
-    }
-    memcpy(prev, cur, (lb + 1) * sizeof cur[0]);
-  }
-  return prev[lb];
-}
-
 /* Report an unknown key: suggest the nearest of names, or list them all. */
 int cfg_unknown_key(ctx *c, const node *at, const char *key, const char *name,
                     const char *const *names, int n) {
-  const char *best = NULL;
-  size_t bestd = MAX_SUGGEST + 1;
-  for (int i = 0; i < n; i++) {
-    size_t d = edit_distance(name, names[i]);
-    if (d < bestd) {
-      bestd = d;
-      best = names[i];
-    }
-  }
+  const char *best = nearest_name(name, names, n);
   if (best) return cfg_fail(c, at, key, "unknown key (did you mean '%s'?)", best);
   char list[512] = "";
   size_t len = 0;

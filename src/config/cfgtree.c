@@ -15,10 +15,10 @@
 
 #include <yaml.h>
 
+#include "cfginput.h"
 #include "cfgtree.h"
 
 #define MAX_DEPTH 64  /* deepest YAML nesting accepted */
-#define SET_FILE "--set" /* file name of the nodes from overrides */
 
 /* ------------------------------------------------------------------ errors */
 
@@ -143,8 +143,12 @@ const char *cfg_describe(const node *v, char *buf, size_t n) {
 
 /* Where the text given to libyaml comes from. */
 typedef struct {
-  const char *name; /* file name, or SET_FILE */
+  const char *name; /* file name, or the name of one override ("--set #2 (...)") */
   int set_col;      /* > 0: an override whose value starts at this column */
+  const char *text; /* the text itself, len bytes, for the place of a reader error */
+  size_t len;
+  size_t *nodes;    /* values built so far (at most AN_MAX_NODES) */
+  const char *key;  /* dotted key of the root value: "" for a file, KEY of an override */
 } source;
 
 /* Line and column (1-based) of a libyaml mark in the source. */
@@ -158,14 +162,39 @@ static void mark_pos(const source *src, yaml_mark_t m, int *line, int *col) {
   }
 }
 
+/* The mark (0-based line, column in characters) of byte offset off of the
+ * source text: libyaml leaves the mark of a reader error (bad UTF-8, NUL, a
+ * control character) unset and gives only the offset.  The text before off
+ * passed the reader, so it is valid UTF-8: characters are the bytes that are
+ * not continuation bytes. */
+static yaml_mark_t offset_mark(const source *src, size_t off) {
+  yaml_mark_t m = {off, 0, 0};
+  if (off > src->len) off = src->len;
+  for (size_t i = 0; i < off; i++) {
+    unsigned char b = (unsigned char)src->text[i];
+    if (b == '\n') {
+      m.line++;
+      m.column = 0;
+    } else if ((b & 0xc0) != 0x80) {
+      m.column++;
+    }
+  }
+  return m;
+}
+
 /* Read the next event; on a libyaml error report its problem and return -1. */
 static int next_event(yaml_parser_t *p, yaml_event_t *ev, const source *src, ctx *c) {
   if (yaml_parser_parse(p, ev)) return 0;
   int line, col;
-  mark_pos(src, p->problem_mark, &line, &col);
   const char *problem = p->problem ? p->problem : "invalid YAML";
-  if (p->error == YAML_READER_ERROR)
+  if (p->error == YAML_READER_ERROR) {
+    mark_pos(src, offset_mark(src, p->problem_offset), &line, &col);
+    if (p->problem_value >= 0 && p->problem_value < 0x100)
+      return fail_at(c, src->name, line, col, NULL, "%s (byte 0x%02x at offset %zu)", problem,
+                     p->problem_value, p->problem_offset);
     return fail_at(c, src->name, line, col, NULL, "%s (at byte %zu)", problem, p->problem_offset);
+  }
+  mark_pos(src, p->problem_mark, &line, &col);
   if (p->context) {
     int cline, ccol;
     mark_pos(src, p->context_mark, &cline, &ccol);
@@ -182,14 +211,15 @@ static int event_plain(const yaml_event_t *ev) {
 
 /* Build the node that starts with event ev (which this deletes), reading the
  * events of its children; -1 on error. */
-static int build_node(yaml_parser_t *p, yaml_event_t *ev, const source *src, int depth, node **out,
-                      ctx *c) {
+static int build_node(yaml_parser_t *p, yaml_event_t *ev, const source *src, int depth,
+                      const char *path, node **out, ctx *c) {
   int line, col, rc = 0;
   mark_pos(src, ev->start_mark, &line, &col);
   *out = NULL;
   if (depth > MAX_DEPTH) {
     yaml_event_delete(ev);
-    return fail_at(c, src->name, line, col, NULL, "nesting deeper than %d levels", MAX_DEPTH);
+    return fail_at(c, src->name, line, col, path[0] ? path : NULL, "nesting deeper than %d levels",
+                   MAX_DEPTH);
   }
   node_kind kind;
   switch (ev->type) {
@@ -202,6 +232,11 @@ static int build_node(yaml_parser_t *p, yaml_event_t *ev, const source *src, int
   default:
     yaml_event_delete(ev);
     return fail_at(c, src->name, line, col, NULL, "unexpected YAML event");
+  }
+  if (++*src->nodes > AN_MAX_NODES) {
+    yaml_event_delete(ev);
+    return fail_at(c, src->name, line, col, path[0] ? path : NULL,
+                   "more than %d values in one YAML text", AN_MAX_NODES);
   }
   node *v = node_new(kind, src->name, line, col);
   if (!v) {
@@ -236,15 +271,27 @@ static int build_node(yaml_parser_t *p, yaml_event_t *ev, const source *src, int
       yaml_event_delete(&e);
       break;
     }
+    if (v->n >= AN_MAX_ITEMS) {
+      yaml_event_delete(&e);
+      rc = fail_at(c, src->name, line, col, path[0] ? path : NULL, "a %s of more than %d %s",
+                   kind == NODE_SEQUENCE ? "list" : "mapping", AN_MAX_ITEMS,
+                   kind == NODE_SEQUENCE ? "items" : "keys");
+      break;
+    }
     node *key = NULL, *item = NULL;
+    char child[KEY_LEN];
     if (kind == NODE_MAPPING) {
-      if (build_node(p, &e, src, depth + 1, &key, c) || next_event(p, &e, src, c)) {
+      if (build_node(p, &e, src, depth + 1, path, &key, c) || next_event(p, &e, src, c)) {
         cfg_node_free(key);
         rc = -1;
         break;
       }
+      snprintf(child, sizeof child, "%s%s%s", path, path[0] ? "." : "",
+               key->kind == NODE_SCALAR ? key->text : "?");
+    } else {
+      cfg_item_key(child, sizeof child, path, v->n);
     }
-    if (build_node(p, &e, src, depth + 1, &item, c)) {
+    if (build_node(p, &e, src, depth + 1, child, &item, c)) {
       cfg_node_free(key);
       rc = -1;
       break;
@@ -278,7 +325,7 @@ static int parse_stream(yaml_parser_t *p, const source *src, node **out, ctx *c)
   }
   yaml_event_delete(&ev); /* document start */
   node *root = NULL;
-  if (next_event(p, &ev, src, c) || build_node(p, &ev, src, 0, &root, c)) return -1;
+  if (next_event(p, &ev, src, c) || build_node(p, &ev, src, 0, src->key, &root, c)) return -1;
   if (next_event(p, &ev, src, c)) { /* document end */
     cfg_node_free(root);
     return -1;
@@ -301,44 +348,17 @@ static int parse_stream(yaml_parser_t *p, const source *src, node **out, ctx *c)
 }
 
 /* Parse len bytes of YAML text from src into a tree (*out NULL if empty). */
-static int parse_text(const char *text, size_t len, const source *src, node **out, ctx *c) {
+static int parse_text(const char *text, size_t len, source *src, node **out, ctx *c) {
+  size_t nodes = 0;
+  src->text = text;
+  src->len = len;
+  src->nodes = &nodes;
   yaml_parser_t p;
   if (!yaml_parser_initialize(&p)) return fail_at(c, src->name, 0, 0, NULL, "out of memory");
   yaml_parser_set_input_string(&p, (const unsigned char *)text, len);
   int rc = parse_stream(&p, src, out, c);
   yaml_parser_delete(&p);
   return rc;
-}
-
-/* Read a whole file into a NUL-terminated malloc'd buffer; -1 with a message. */
-static int read_file(const char *path, char **buf, size_t *len, ctx *c) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return fail_at(c, path, 0, 0, NULL, "cannot open: %s", strerror(errno));
-  size_t n = 0, cap = 4096;
-  char *b = malloc(cap);
-  while (b) {
-    n += fread(b + n, 1, cap - 1 - n, f);
-    if (n < cap - 1) break;
-    char *bigger = realloc(b, 2 * cap);
-    if (!bigger) {
-      free(b);
-      b = NULL;
-      break;
-    }
-    b = bigger;
-    cap *= 2;
-  }
-  int failed = ferror(f), saved = errno;
-  fclose(f);
-  if (!b) return fail_at(c, path, 0, 0, NULL, "out of memory");
-  if (failed) {
-    free(b);
-    return fail_at(c, path, 0, 0, NULL, "cannot open: %s", strerror(saved));
-  }
-  b[n] = '\0';
-  *buf = b;
-  *len = n;
-  return 0;
 }
 
 /* Whether a node is a YAML null (an empty document, '~', 'null'). */
@@ -355,8 +375,8 @@ int cfg_load_tree(const char *path, node **root, ctx *c) {
   if (path) {
     char *text = NULL;
     size_t len = 0;
-    if (read_file(path, &text, &len, c)) return -1;
-    source src = {path, 0};
+    if (an_read_input(path, AN_MAX_CONFIG_BYTES, NULL, &text, &len, c->err, c->errlen)) return -1;
+    source src = {path, 0, NULL, 0, NULL, ""};
     int rc = parse_text(text, len, &src, root, c);
     free(text);
     if (rc) return -1;
@@ -380,25 +400,28 @@ int cfg_load_tree(const char *path, node **root, ctx *c) {
 /* ---------------------------------------------------------------- overrides */
 
 /* Graft one "dotted.key=VALUE" override onto the tree: VALUE, read as YAML,
- * replaces or creates the node at the dotted path. */
-int cfg_apply_set(node *root, const char *set, ctx *c) {
+ * replaces or creates the node at the dotted path; its nodes are in the
+ * pseudo-file name (not copied: it must outlive the tree). */
+int cfg_apply_set(node *root, const char *set, const char *name, ctx *c) {
   const char *eq = strchr(set, '=');
   int bad = !eq || eq == set || set[0] == '.' || eq[-1] == '.';
   for (const char *s = set; eq && s + 1 < eq; s++)
     if (s[0] == '.' && s[1] == '.') bad = 1;
-  if (bad) return fail_at(c, SET_FILE, 1, 1, set, "expected KEY=VALUE");
+  if (bad) return fail_at(c, name, 1, 1, set, "expected KEY=VALUE");
 
   int vcol = (int)(eq - set) + 2; /* 1-based column of the value */
-  source src = {SET_FILE, vcol};
+  char key[KEY_LEN];
+  snprintf(key, sizeof key, "%.*s", (int)(eq - set), set);
+  source src = {name, vcol, NULL, 0, NULL, key};
   node *value = NULL;
   if (parse_text(eq + 1, strlen(eq + 1), &src, &value, c)) return -1;
   if (!value) { /* "key=": an empty plain scalar */
-    value = node_new(NODE_SCALAR, SET_FILE, 1, vcol);
+    value = node_new(NODE_SCALAR, name, 1, vcol);
     if (value) value->text = calloc(1, 1);
     if (value) value->plain = 1;
     if (!value || !value->text) {
       cfg_node_free(value);
-      return fail_at(c, SET_FILE, 1, 1, NULL, "out of memory");
+      return fail_at(c, name, 1, 1, NULL, "out of memory");
     }
   }
 
@@ -424,20 +447,20 @@ int cfg_apply_set(node *root, const char *set, ctx *c) {
       }
       if (slot->kind != NODE_MAPPING) {
         cfg_node_free(value);
-        return fail_at(c, SET_FILE, 1, 1, set, "'%.*s' is not a mapping", (int)(stop - set), set);
+        return fail_at(c, name, 1, 1, set, "'%.*s' is not a mapping", (int)(stop - set), set);
       }
       map = slot;
     } else { /* create the key, and an intermediate mapping if needed */
       int kcol = (int)(part - set) + 1;
-      key = node_new(NODE_SCALAR, SET_FILE, 1, kcol);
+      key = node_new(NODE_SCALAR, name, 1, kcol);
       if (key) key->text = strndup(part, len);
       if (key) key->plain = 1;
-      slot = dot ? node_new(NODE_MAPPING, SET_FILE, 1, kcol) : value;
+      slot = dot ? node_new(NODE_MAPPING, name, 1, kcol) : value;
       if (!key || !key->text || !slot || node_push(map, key, slot)) {
         cfg_node_free(key);
         if (slot != value) cfg_node_free(slot);
         cfg_node_free(value);
-        return fail_at(c, SET_FILE, 1, 1, NULL, "out of memory");
+        return fail_at(c, name, 1, 1, NULL, "out of memory");
       }
       if (!dot) return 0;
       map = slot;

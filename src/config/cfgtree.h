@@ -18,7 +18,7 @@ typedef enum { NODE_SCALAR, NODE_SEQUENCE, NODE_MAPPING } node_kind;
 
 typedef struct node {
   node_kind kind;
-  const char *file;   /* not owned: the configuration path or SET_FILE */
+  const char *file;   /* not owned: the configuration path or an override's name */
   int line, col;      /* 1-based */
   char *text;         /* scalar value (owned) */
   int plain;          /* scalar is plain and untagged: may be a number */
@@ -37,8 +37,9 @@ const node *cfg_lookup(const node *root, const char *section, const char *key);
 const char *cfg_describe(const node *v, char *buf, size_t n);
 /* Parse the file at path into *root (an empty mapping for an empty file). */
 int cfg_load_tree(const char *path, node **root, ctx *c);
-/* Graft one "dotted.key=VALUE" override onto the tree. */
-int cfg_apply_set(node *root, const char *set, ctx *c);
+/* Graft one "dotted.key=VALUE" override onto the tree, its nodes in the
+ * pseudo-file name ("--set #2 (body.density=5)"), which must outlive the tree. */
+int cfg_apply_set(node *root, const char *set, const char *name, ctx *c);
 
 /* ------------------------------- key readers (cfgread.c), read by config.c */
 
@@ -63,8 +64,8 @@ int cfg_check_range(const node *v, const char *key, double x, range_kind r, ctx 
 int cfg_get_vector(const node *v, const char *key, int n, double *out, ctx *c);
 /* Read gait.times: 6 numbers with 0 <= t1 < t2 < t3 <= t4 < t5 < t6. */
 int cfg_get_times(const node *v, const char *key, double *t, ctx *c);
-/* Read a list of at most AN_MAX_LIST numbers into out, its length into *count. */
-int cfg_get_list(const node *v, const char *key, double *out, int *count, ctx *c);
+/* Read a list of numbers into a malloc'd *out (freed first), its length into *count. */
+int cfg_get_list(const node *v, const char *key, double **out, int *count, ctx *c);
 /* Read an enum by name; its index into names is the value. */
 int cfg_get_choice(const node *v, const char *key, const char *const *names, int n, int *out,
                    ctx *c);
@@ -83,5 +84,15 @@ int cfg_unknown_key(ctx *c, const node *at, const char *key, const char *name,
 int cfg_check_key(const node *map, size_t i, const char *parent, const char *path, ctx *c);
 /* Read gait.wave: a mapping with any of K1, K2, K3. */
 int cfg_get_wave(an_config *cfg, const node *v, const char *key, ctx *c);
+
+
+/* ------------------------------------ notes of a configuration (cfgnotes.c) */
+
+/* Record that key was set at (file, line, col); -1 when out of memory. */
+int cfg_note_origin(an_config *cfg, const char *key, const char *file, int line, int col);
+/* Free the origins and warnings of cfg. */
+void cfg_notes_free(an_config *cfg);
+/* Deep copy the notes of src into dst (whose note pointers are src's). */
+int cfg_notes_copy(an_config *dst, const an_config *src);
 
 #endif

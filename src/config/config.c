@@ -29,7 +29,7 @@ typedef enum {
   V_TIMES,   /* gait.times: 6 ordered doubles */
   V_CHOICE,  /* an enum, by name */
   V_TABLE,   /* body.table */
-  V_LIST,    /* 0..AN_MAX_LIST doubles with a count */
+  V_LIST,    /* an owned array of doubles (double *) with an int count */
   V_STRING,  /* a file name, char[AN_PATH] (gait.file, resolved against the config's folder) */
   V_BOOL,    /* true or false into an int */
   V_WAVE     /* gait.wave: K1, K2, K3 mappings of an_wave keys */
@@ -162,6 +162,16 @@ static int *field_int(an_config *cfg, size_t off) {
   return (int *)(void *)((char *)cfg + off);
 }
 
+/* The owned array (double *) of cfg at byte offset off. */
+static double **field_array(an_config *cfg, size_t off) {
+  return (double **)(void *)((char *)cfg + off);
+}
+
+/* The read-only array (double *) of cfg at byte offset off. */
+static const double *cfield_array(const an_config *cfg, size_t off) {
+  return *(double *const *)(const void *)((const char *)cfg + off);
+}
+
 /* The read-only double of cfg at byte offset off. */
 static const double *cfield_double(const an_config *cfg, size_t off) {
   return (const double *)(const void *)((const char *)cfg + off);
@@ -179,9 +189,9 @@ static void choice_set(an_config *cfg, choice_field f, int v) {
   case C_FLUID: cfg->fluid.model = (an_fluid_kind)v; break;
   case C_GAIT: cfg->gait.type = (an_gait_kind)v; break;
   case C_INTEGRATOR: cfg->numerics.integrator = (an_integrator_kind)v; break;
-  case C_DISCRETIZATION: cfg->body.discretization = v; break;
-  case C_JOINT: cfg->body.joint = v; break;
-  case C_CONTROL: cfg->body.control = v; break;
+  case C_DISCRETIZATION: cfg->body.discretization = (an_discretization)v; break;
+  case C_JOINT: cfg->body.joint = (an_joint_kind)v; break;
+  case C_CONTROL: cfg->body.control = (an_control_kind)v; break;
   }
 }
 
@@ -192,9 +202,9 @@ static int choice_get(const an_config *cfg, choice_field f) {
   case C_FLUID: return (int)cfg->fluid.model;
   case C_GAIT: return (int)cfg->gait.type;
   case C_INTEGRATOR: return (int)cfg->numerics.integrator;
-  case C_DISCRETIZATION: return cfg->body.discretization;
-  case C_JOINT: return cfg->body.joint;
-  case C_CONTROL: return cfg->body.control;
+  case C_DISCRETIZATION: return (int)cfg->body.discretization;
+  case C_JOINT: return (int)cfg->body.joint;
+  case C_CONTROL: return (int)cfg->body.control;
   }
   return -1;
 }
@@ -230,7 +240,7 @@ static int apply_key(an_config *cfg, const key_spec *k, const node *v, const cha
     choice_set(cfg, k->choice, i);
     return 0;
   case V_TABLE: return cfg_get_table(cfg, v, key, c);
-  case V_LIST: return cfg_get_list(v, key, field_double(cfg, k->off), field_int(cfg, k->count_off), c);
+  case V_LIST: return cfg_get_list(v, key, field_array(cfg, k->off), field_int(cfg, k->count_off), c);
   case V_STRING: return cfg_get_string(v, key, (char *)cfg + k->off, c);
   case V_BOOL: return cfg_get_bool(v, key, field_int(cfg, k->off), c);
   case V_WAVE: return cfg_get_wave(cfg, v, key, c);
@@ -261,8 +271,11 @@ static int read_section(an_config *cfg, const section_spec *s, const node *map, 
       for (int j = 0; j < s->nkeys; j++) names[j] = s->keys[j].name;
       return cfg_unknown_key(c, k, path, k->text, names, s->nkeys);
     }
+    const node *v = map->item[i];
+    if (cfg_note_origin(cfg, path, v->file, v->line, v->col))
+      return cfg_fail(c, v, path, "out of memory");
     if (spec->kind == V_CHOICE && spec->choice == C_GAIT) continue; /* read first */
-    if (apply_key(cfg, spec, map->item[i], path, c)) return -1;
+    if (apply_key(cfg, spec, v, path, c)) return -1;
   }
   return 0;
 }
@@ -284,10 +297,10 @@ static int discrete_checks(const an_config *cfg, const node *root, ctx *c) {
     return cfg_fail(c, gains, "body.pd_gains", "must be two numbers > 0 (kp, kd), got [%s, %s]",
                     cfg_fmt_num(cfg->body.pd_gains[0], b1, sizeof b1),
                     cfg_fmt_num(cfg->body.pd_gains[1], b2, sizeof b2));
-  if (cfg->body.control == 1 && !cfg->body.discretization)
+  if (cfg->body.control == AN_CONTROL_PD && cfg->body.discretization != AN_DISCRETE)
     return cfg_fail(c, either(control, cfg_lookup(root, "body", "discretization")), "body.control",
                     "'pd' needs body.discretization: discrete");
-  if (cfg->body.npassive > 0 && cfg->body.control != 1)
+  if (cfg->body.npassive > 0 && cfg->body.control != AN_CONTROL_PD)
     return cfg_fail(c, either(passive, control), "body.passive",
                     "passive joints need body.control: pd");
   for (int i = 0; i < cfg->body.npassive; i++) {
@@ -302,6 +315,65 @@ static int discrete_checks(const an_config *cfg, const node *root, ctx *c) {
       if (cfg->body.passive[k] == x)
         return cfg_fail(c, at, sub, "joint %s is already listed", cfg_fmt_num(x, b1, sizeof b1));
   }
+  return 0;
+}
+
+/* An error of gait.file without a line of the table ("TABLE: gait.file:
+ * what", a whole-file check, or the file refused) told at the place where
+ * gait.file was set: "FILE:LINE:COL: gait.file: TABLE: what"; returns -1. */
+static int locate_table_error(ctx *c, const node *file, const char *path) {
+  if (!c->err || !c->errlen) return -1;
+  size_t pl = strlen(path);
+  const char *tag = ": gait.file: ";
+  if (strncmp(c->err, path, pl) || strncmp(c->err + pl, tag, strlen(tag))) return -1;
+  char *what = strdup(c->err + pl + strlen(tag));
+  if (!what) return -1;
+  cfg_fail(c, file, "gait.file", "%s: %s", path, what);
+  free(what);
+  return -1;
+}
+
+/* Whether wave component w is identically zero: no envelope coefficient,
+ * offset or schedule value other than 0. */
+static int wave_is_zero(const an_wave *w) {
+  for (int k = 0; k < w->nenv; k++)
+    if (w->env[k] != 0) return 0;
+  return w->offset == 0 && w->schedule_value == 0;
+}
+
+/* Gait type wave needs a component: some K1, K2, K3 of gait.wave not zero. */
+static int wave_checks(const an_config *cfg, const node *root, ctx *c) {
+  if (cfg->gait.type != AN_GAIT_WAVE) return 0;
+  for (int p = 0; p < 3; p++)
+    if (!wave_is_zero(&cfg->gait.wave[p])) return 0;
+  const node *wave = cfg_lookup(root, "gait", "wave");
+  return cfg_fail(c, either(wave, cfg_lookup(root, "gait", "type")), "gait.wave",
+                  "gait type 'wave' needs at least one component K1, K2 or K3 with a nonzero "
+                  "envelope, offset or schedule_value (the body would not move)");
+}
+
+/* Drop the snapshot times past numerics.t_end (an overridden t_end), with a
+ * warning naming output.snapshots and where it was set; -1 when out of memory. */
+static int drop_late_snapshots(an_config *cfg, const node *list, ctx *c) {
+  char b1[32], b2[32], where[AN_PATH + 128] = "";
+  int n = 0, dropped = 0;
+  double first = 0;
+  for (int i = 0; i < cfg->output.nsnapshots; i++) {
+    double x = cfg->output.snapshots[i];
+    if (x > cfg->numerics.t_end) {
+      if (!dropped++) first = x;
+    } else {
+      cfg->output.snapshots[n++] = x;
+    }
+  }
+  if (!dropped) return 0;
+  cfg->output.nsnapshots = n;
+  if (list) snprintf(where, sizeof where, "%s:%d:%d: ", list->file, list->line, list->col);
+  if (an_config_warn(cfg, "%soutput.snapshots: %d time%s past numerics.t_end = %s s dropped "
+                     "(the first %s s)", where, dropped, dropped == 1 ? "" : "s",
+                     cfg_fmt_num(cfg->numerics.t_end, b1, sizeof b1),
+                     cfg_fmt_num(first, b2, sizeof b2)))
+    return cfg_fail(c, list, "output.snapshots", "out of memory");
   return 0;
 }
 
@@ -332,7 +404,8 @@ static int cross_checks(an_config *cfg, const node *root, ctx *c) {
     if (!file || !cfg->gait.file[0])
       return cfg_fail(c, file ? file : type, "gait.file",
                       "gait type 'table' needs a CSV file of columns X, t, K1, K2, K3");
-    if (an_gait_table_load(cfg, cfg->gait.file, c->err, c->errlen)) return -1;
+    if (an_gait_table_load(cfg, cfg->gait.file, c->err, c->errlen))
+      return locate_table_error(c, file, cfg->gait.file);
     const double *T = cfg->gait.tab + cfg->gait.ntx;
     double t0 = T[0], t1 = T[cfg->gait.ntt - 1];
     if (!cfg->gait.periodic && (t0 > 0 || t1 < cfg->numerics.t_end))
@@ -368,32 +441,30 @@ static int cross_checks(an_config *cfg, const node *root, ctx *c) {
                 cfg_fmt_num(cfg->numerics.dt, b1, sizeof b1),
                 cfg_fmt_num(cfg->output.every, b2, sizeof b2));
 
-  if (discrete_checks(cfg, root, c)) return -1;
-
-  const struct {
-    const char *key, *bound;
-    const node *list, *other;
-    const double *x;
-    int n;
-    double hi;
-  } lists[2] = {
-      {"output.snapshots", "numerics.t_end", cfg_lookup(root, "output", "snapshots"),
-       cfg_lookup(root, "numerics", "t_end"), cfg->output.snapshots, cfg->output.nsnapshots,
-       cfg->numerics.t_end},
-      {"output.probes", "body.length", cfg_lookup(root, "output", "probes"), either(length, table),
-       cfg->output.probes, cfg->output.nprobes, cfg->body.length},
-  };
-  for (int l = 0; l < 2; l++)
-    for (int i = 0; i < lists[l].n; i++) {
-      double x = lists[l].x[i];
-      if (x >= 0 && x <= lists[l].hi) continue;
-      const node *at = lists[l].list;
-      if (at && (size_t)i < at->n) at = at->item[i];
+  if (discrete_checks(cfg, root, c) || wave_checks(cfg, root, c)) return -1;
+  const node *snaps = cfg_lookup(root, "output", "snapshots");
+  for (int i = 0; i < cfg->output.nsnapshots; i++) /* a negative time is an error */
+    if (!(cfg->output.snapshots[i] >= 0)) {
       char sub[KEY_LEN];
-      cfg_item_key(sub, sizeof sub, lists[l].key, (size_t)i);
-      return cfg_fail(c, either(at, lists[l].other), sub, "must be in [0, %s] = [0, %s], got %s",
-                  lists[l].bound, cfg_fmt_num(lists[l].hi, b1, sizeof b1), cfg_fmt_num(x, b3, sizeof b3));
+      cfg_item_key(sub, sizeof sub, "output.snapshots", (size_t)i);
+      const node *at = snaps && (size_t)i < snaps->n ? snaps->item[i] : snaps;
+      return cfg_fail(c, at, sub, "must be in [0, numerics.t_end] = [0, %s], got %s",
+                      cfg_fmt_num(cfg->numerics.t_end, b1, sizeof b1),
+                      cfg_fmt_num(cfg->output.snapshots[i], b2, sizeof b2));
     }
+  if (drop_late_snapshots(cfg, snaps, c)) return -1;
+
+  const node *probes = cfg_lookup(root, "output", "probes");
+  for (int i = 0; i < cfg->output.nprobes; i++) {
+    double x = cfg->output.probes[i];
+    if (x >= 0 && x <= cfg->body.length) continue;
+    const node *at = probes && (size_t)i < probes->n ? probes->item[i] : probes;
+    char sub[KEY_LEN];
+    cfg_item_key(sub, sizeof sub, "output.probes", (size_t)i);
+    return cfg_fail(c, either(at, either(length, table)), sub,
+                    "must be in [0, body.length] = [0, %s], got %s",
+                    cfg_fmt_num(cfg->body.length, b1, sizeof b1), cfg_fmt_num(x, b3, sizeof b3));
+  }
   return 0;
 }
 
@@ -426,6 +497,8 @@ static int interpret(an_config *cfg, const node *root, ctx *c) {
   const node *type = cfg_lookup(root, "gait", "type");
   if (type) {
     int v = 0;
+    if (cfg_note_origin(cfg, "gait.type", type->file, type->line, type->col))
+      return cfg_fail(c, type, "gait.type", "out of memory");
     if (cfg_get_choice(type, "gait.type", gait_names, COUNT(gait_names), &v, c)) return -1;
     cfg->gait.type = (an_gait_kind)v;
     an_config_gait_defaults(cfg);
@@ -452,6 +525,20 @@ static int interpret(an_config *cfg, const node *root, ctx *c) {
   return normalise_orientation(cfg, root, c);
 }
 
+/* The pseudo-file name of override i (0-based) in messages and origins:
+ * "--set #N (KEY=VALUE)", the text cut to SET_SHOWN bytes; malloc'd. */
+static char *set_name(int i, const char *set) {
+  enum { SET_SHOWN = 60 };
+  size_t len = strlen(set);
+  int cut = len > SET_SHOWN;
+  size_t n = (cut ? SET_SHOWN : len) + 48;
+  char *name = malloc(n);
+  if (name)
+    snprintf(name, n, "--set #%d (%.*s%s)", i + 1, cut ? SET_SHOWN : (int)len, set,
+             cut ? "..." : "");
+  return name;
+}
+
 /* Load a YAML configuration: defaults, the file, the overrides, all checked.
  * A NULL path reads no file (defaults and overrides only). */
 int an_config_load(an_config *cfg, const char *path, int nset, char *const *sets, char *err,
@@ -460,11 +547,19 @@ int an_config_load(an_config *cfg, const char *path, int nset, char *const *sets
   if (err && errlen) err[0] = '\0';
   an_config_default(cfg);
   node *root = NULL;
-  int rc = cfg_load_tree(path, &root, &c);
-  for (int i = 0; rc == 0 && i < nset; i++)
-    if (sets && sets[i]) rc = cfg_apply_set(root, sets[i], &c);
+  char **names = nset > 0 ? calloc((size_t)nset, sizeof *names) : NULL;
+  int rc = nset > 0 && !names ? cfg_fail(&c, NULL, NULL, "out of memory") : 0;
+  if (rc == 0) rc = cfg_load_tree(path, &root, &c);
+  for (int i = 0; rc == 0 && i < nset; i++) {
+    if (!sets || !sets[i]) continue;
+    names[i] = set_name(i, sets[i]);
+    rc = names[i] ? cfg_apply_set(root, sets[i], names[i], &c)
+                  : cfg_fail(&c, NULL, NULL, "out of memory");
+  }
   if (rc == 0) rc = interpret(cfg, root, &c);
   cfg_node_free(root);
+  for (int i = 0; names && i < nset; i++) free(names[i]);
+  free(names);
   if (rc) an_config_free(cfg);
   return rc ? -1 : 0;
 }
@@ -566,9 +661,8 @@ static void write_key(const an_config *cfg, const key_spec *k, FILE *f) {
   case V_LIST:
     v = cfield_int(cfg, k->count_off);
     if (v < 0) break; /* automatic */
-    if (v > AN_MAX_LIST) v = AN_MAX_LIST;
     fprintf(f, "  %s: ", k->name);
-    write_flow(f, cfield_double(cfg, k->off), v);
+    write_flow(f, cfield_array(cfg, k->off), v);
     fputc('\n', f);
     break;
   }

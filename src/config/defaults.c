@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "anguilla.h"
+#include "cfgtree.h"
 
 /* Head radius of the paper2006 profile: a hemisphere of diameter 0.15 m. */
 #define AN_HEAD_RADIUS 0.075
@@ -19,10 +19,10 @@ void an_config_default(an_config *cfg) {
   cfg->body.table = NULL;
   cfg->body.semi_axes[0] = 0.05;
   cfg->body.semi_axes[1] = 0.075;
-  cfg->body.discretization = 0; /* continuous; discrete: 12 spherical joints (issue 4) */
+  cfg->body.discretization = AN_CONTINUOUS; /* discrete: 12 spherical joints (issue 4) */
   cfg->body.vertebrae = 12;
-  cfg->body.joint = 0;
-  cfg->body.control = 0; /* gait; pd: direct dynamics tracking it */
+  cfg->body.joint = AN_JOINT_SPHERICAL;
+  cfg->body.control = AN_CONTROL_GAIT; /* pd: direct dynamics tracking the gait */
   cfg->body.pd_gains[0] = 100.0;
   cfg->body.pd_gains[1] = 1.0;
   cfg->body.feedforward = 1;
@@ -91,22 +91,34 @@ void an_config_gait_defaults(an_config *cfg) {
   }
 }
 
-/* Fill what is automatic: probes [L/2], snapshots every second. */
-void an_config_resolve(an_config *cfg) {
+/* Snapshots of an automatic list: every second, or a power of 2 s so that
+ * there are fewer than this many, and t_end. */
+#define AUTO_SNAPSHOTS 256
+
+/* Fill what is automatic: probes [L/2], snapshots every second (allocated). */
+int an_config_resolve(an_config *cfg) {
   if (cfg->output.nprobes < 0) {
+    double *p = malloc(sizeof *p);
+    if (!p) return -1;
+    p[0] = 0.5 * cfg->body.length;
+    free(cfg->output.probes);
+    cfg->output.probes = p;
     cfg->output.nprobes = 1;
-    cfg->output.probes[0] = 0.5 * cfg->body.length;
   }
   if (cfg->output.nsnapshots < 0) { /* every second (or a power of 2 s), and t_end */
     double T = cfg->numerics.t_end;
     double step = 1.0;
-    while (T / step >= AN_MAX_LIST - 1) step *= 2.0;
+    while (T / step >= AUTO_SNAPSHOTS - 1) step *= 2.0;
+    double *s = malloc(sizeof *s * AUTO_SNAPSHOTS);
+    if (!s) return -1;
     int n = 0;
-    for (int k = 0; k * step < T - 1e-9 * step && n < AN_MAX_LIST - 1; k++)
-      cfg->output.snapshots[n++] = k * step;
-    cfg->output.snapshots[n++] = T;
+    for (int k = 0; k * step < T - 1e-9 * step && n < AUTO_SNAPSHOTS - 1; k++) s[n++] = k * step;
+    s[n++] = T;
+    free(cfg->output.snapshots);
+    cfg->output.snapshots = s;
     cfg->output.nsnapshots = n;
   }
+  return 0;
 }
 
 /* Release what cfg owns. */
@@ -115,28 +127,39 @@ void an_config_free(an_config *cfg) {
   cfg->body.table = NULL;
   free(cfg->gait.tab);
   cfg->gait.tab = NULL;
+  free(cfg->body.passive);
+  cfg->body.passive = NULL;
+  cfg->body.npassive = 0;
+  free(cfg->output.snapshots);
+  cfg->output.snapshots = NULL;
+  free(cfg->output.probes);
+  cfg->output.probes = NULL;
+  cfg_notes_free(cfg);
   cfg->body.semi_axes[0] = 0.05;
   cfg->body.semi_axes[1] = 0.075;
   cfg->body.ntable = 0;
 }
 
+/* A malloc'd copy of n doubles of src into *dst (NULL when n <= 0 or src is NULL). */
+static int copy_doubles(double **dst, const double *src, long n) {
+  *dst = NULL;
+  if (n <= 0 || !src) return 0;
+  *dst = malloc(sizeof(double) * (size_t)n);
+  if (!*dst) return -1;
+  memcpy(*dst, src, sizeof(double) * (size_t)n);
+  return 0;
+}
+
 /* Deep copy src into dst. */
 int an_config_copy(an_config *dst, const an_config *src) {
   *dst = *src;
-  dst->body.table = NULL;
-  dst->gait.tab = NULL;
-  if (src->body.ntable > 0 && src->body.table) {
-    size_t sz = sizeof(double) * 3 * (size_t)src->body.ntable;
-    dst->body.table = malloc(sz);
-    if (!dst->body.table) return -1;
-    memcpy(dst->body.table, src->body.table, sz);
-  }
-  if (src->gait.tab) {
-    size_t nx = (size_t)src->gait.ntx, nt = (size_t)src->gait.ntt;
-    size_t sz = sizeof(double) * (nx + nt + 3 * nx * nt);
-    dst->gait.tab = malloc(sz);
-    if (!dst->gait.tab) return -1;
-    memcpy(dst->gait.tab, src->gait.tab, sz);
-  }
-  return 0;
+  long nx = src->gait.ntx, nt = src->gait.ntt;
+  int rc = copy_doubles(&dst->body.table, src->body.table, 3L * src->body.ntable);
+  rc |= copy_doubles(&dst->gait.tab, src->gait.tab, src->gait.tab ? nx + nt + 3 * nx * nt : 0);
+  rc |= copy_doubles(&dst->body.passive, src->body.passive, src->body.npassive);
+  rc |= copy_doubles(&dst->output.snapshots, src->output.snapshots, src->output.nsnapshots);
+  rc |= copy_doubles(&dst->output.probes, src->output.probes, src->output.nprobes);
+  rc |= cfg_notes_copy(dst, src);
+  if (rc) an_config_free(dst);
+  return rc ? -1 : 0;
 }

@@ -18,6 +18,7 @@
 #include <gsl/gsl_bspline.h>
 #include <gsl/gsl_linalg.h>
 
+#include "cfginput.h"
 #include "engine.h"
 
 enum { COL_X, COL_T, COL_K1, COL_K2, COL_K3, NCOL };
@@ -81,13 +82,12 @@ static int read_header(char *line, const char *path, int *order, char *err, size
  * and equal first and last times when periodic.  0, or -1 with
  * "FILE:LINE:COLUMN: what" in err. */
 int an_gait_table_load(an_config *cfg, const char *path, char *err, size_t errlen) {
-  struct stat st;
-  if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) { /* a device or a pipe may never end */
-    snprintf(err, errlen, "%s: gait.file: not a regular file", path);
-    return -1;
-  }
-  FILE *f = fopen(path, "r");
+  char *text; /* a regular file or a pipe, at most AN_MAX_TABLE_BYTES (cfginput.h) */
+  size_t size;
+  if (an_read_input(path, AN_MAX_TABLE_BYTES, "gait.file", &text, &size, err, errlen)) return -1;
+  FILE *f = fmemopen(text, size + 1, "r"); /* + 1: fmemopen refuses a size of 0 */
   if (!f) {
+    free(text);
     snprintf(err, errlen, "%s: gait.file: cannot open: %s", path, strerror(errno));
     return -1;
   }
@@ -204,6 +204,7 @@ done:
   free(rows);
   free(rowline);
   fclose(f);
+  free(text);
   return rc;
 }
 

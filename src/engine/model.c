@@ -18,7 +18,7 @@ an_model *an_model_create(const an_config *cfg, char *err, size_t errlen) {
   an_model *m = calloc(1, sizeof *m);
   if (!m) goto oom;
   if (an_config_copy(&m->cfg, cfg)) goto oom;
-  an_config_resolve(&m->cfg);
+  if (an_config_resolve(&m->cfg)) goto oom;
   m->nnode = cfg->numerics.nodes;
   m->npoint = 2 * m->nnode - 1;
   m->L = cfg->body.length;

@@ -227,8 +227,15 @@ int an_profile_build(an_model *m, char *err, size_t errlen) {
     gsl_interp_accel_free(pc.acc);
     free(pc.xs);
   }
-  if (!(m->mass > 0)) {
-    snprintf(err, errlen, "body: the profile has no mass");
+  if (!(m->mass > 0)) { /* told at the first of its keys that was set (an_config_where) */
+    static const char *const keys[] = {"body.density", "body.table", "body.semi_axes",
+                                       "body.length", "body.profile"};
+    char where[AN_PATH + 128] = "";
+    const char *key = "body";
+    for (size_t k = 0; k < sizeof keys / sizeof keys[0] && key[4] == '\0'; k++)
+      if (an_config_where(cfg, keys[k], where, sizeof where) == 0) key = keys[k];
+    snprintf(err, errlen, "%s%s%s: the profile has no mass (density %g kg/m^3, mass %g kg)", where,
+             where[0] ? ": " : "", key, rho, m->mass);
     return -1;
   }
   return 0;

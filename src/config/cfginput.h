@@ -1,0 +1,16 @@
+/* Bounded reading of the files the configuration names (cfginput.c): the
+ * configuration itself (cfgtree.c) and gait.file (src/engine/gaittable.c). */
+#ifndef AN_CFGINPUT_H
+#define AN_CFGINPUT_H
+
+#include <stddef.h>
+
+/* Read the whole file at path, at most cap bytes, into a NUL-terminated
+ * malloc'd *buf of *len bytes.  Only a regular file or a pipe is read (a
+ * device such as /dev/zero is refused at once; a pipe once more than cap
+ * bytes came).  0, or -1 with one line "PATH: KEY: what is wrong" in err
+ * (KEY dropped when NULL).  /dev/null reads as an empty file. */
+int an_read_input(const char *path, size_t cap, const char *key, char **buf, size_t *len,
+                  char *err, size_t errlen);
+
+#endif
