@@ -341,6 +341,7 @@ static void test_chain_run_files(void **state) {
     assert_int_equal(remove(path), 0);
   }
   assert_int_equal(rmdir(dir), 0);
+  an_config_free(&c);
 }
 
 /* 1b. Direct dynamics of passive joints (stiffness, damping: internal torques)

@@ -247,6 +247,7 @@ static void test_empty_files(void **state) {
     int rc = load_text(texts[i], 0, NULL, &cfg, err);
     if (rc) fail_msg("'%s': %s", texts[i], err);
     assert_config_equal(&def, &cfg);
+    an_config_free(&cfg);
   }
 }
 
@@ -258,6 +259,7 @@ static void test_null_path(void **state) {
   an_config cfg;
   assert_int_equal(an_config_load(&cfg, NULL, 1, sets, err, sizeof err), 0);
   assert_int_equal(cfg.numerics.nodes, 21);
+  an_config_free(&cfg);
 }
 
 /* --set initial.velocity=[0.5,0,0] sets the flow list. */
@@ -269,6 +271,7 @@ static void test_set_velocity(void **state) {
   assert_int_equal(load_text("initial:\n  velocity: [1, 2, 3]\n", 1, sets, &cfg, err), 0);
   assert_true(cfg.initial.velocity[0] == 0.5);
   assert_true(cfg.initial.velocity[1] == 0 && cfg.initial.velocity[2] == 0);
+  an_config_free(&cfg);
 }
 
 /* --set gait.type=turning brings the turning defaults (K3off = 0.5, K2off = 0). */
@@ -281,6 +284,7 @@ static void test_set_gait_type(void **state) {
   assert_int_equal(cfg.gait.type, AN_GAIT_TURNING);
   assert_true(cfg.gait.k3_offset == 1.0); /* the turning default (defaults.c) */
   assert_true(cfg.gait.k2_offset == 0.0);
+  an_config_free(&cfg);
 }
 
 /* gait.type is read first: a user offset wins over the type default, wherever
@@ -295,11 +299,14 @@ static void test_gait_type_first(void **state) {
   assert_true(cfg.gait.k3_offset == 0.2);
   assert_true(cfg.gait.k2_offset == 0.0);
   char *sets[] = {"gait.type=turning"};
+  an_config_free(&cfg);
   assert_int_equal(load_text("gait:\n  k3_offset: 0.25\n", 1, sets, &cfg, err), 0);
   assert_true(cfg.gait.k3_offset == 0.25);
   char *sets2[] = {"gait.type=submergence"};
+  an_config_free(&cfg);
   assert_int_equal(load_text("", 1, sets2, &cfg, err), 0);
   assert_true(cfg.gait.k2_offset == 0.4);
+  an_config_free(&cfg);
 }
 
 /* --set numerics.nodes=41 overrides the file. */
@@ -310,6 +317,7 @@ static void test_set_nodes(void **state) {
   an_config cfg;
   assert_int_equal(load_text("numerics:\n  nodes: 11\n", 1, sets, &cfg, err), 0);
   assert_int_equal(cfg.numerics.nodes, 41);
+  an_config_free(&cfg);
 }
 
 /* An override creates a section the file does not have. */
@@ -325,6 +333,7 @@ static void test_set_new_section(void **state) {
   assert_true(cfg.output.probes[1] == 1.0);
   assert_int_equal(cfg.fluid.model, AN_FLUID_VACUUM);
   assert_true(cfg.numerics.dt == 0.01);
+  an_config_free(&cfg);
 }
 
 /* Overrides apply in order; a whole section can be replaced by a flow mapping. */
@@ -336,10 +345,12 @@ static void test_set_order_and_section(void **state) {
   assert_int_equal(load_text("", 2, sets, &cfg, err), 0);
   assert_int_equal(cfg.numerics.nodes, 51);
   char *sets2[] = {"numerics={nodes: 11, t_end: 2}"};
+  an_config_free(&cfg);
   assert_int_equal(load_text("numerics:\n  dt: 0.01\n", 1, sets2, &cfg, err), 0);
   assert_int_equal(cfg.numerics.nodes, 11);
   assert_true(cfg.numerics.t_end == 2.0);
   assert_true(cfg.numerics.dt == 0.02); /* the file's section was replaced */
+  an_config_free(&cfg);
 }
 
 /* A table sets the profile and, without length, the length. */
@@ -366,9 +377,11 @@ static void test_orientation_normalised(void **state) {
   an_config cfg;
   assert_int_equal(load_text("initial:\n  orientation: [0, 0, 0, 2]\n", 0, NULL, &cfg, err), 0);
   assert_true(cfg.initial.orientation[3] == 1.0 && cfg.initial.orientation[0] == 0.0);
+  an_config_free(&cfg);
   assert_int_equal(load_text("initial:\n  orientation: [3, 4, 0, 0]\n", 0, NULL, &cfg, err), 0);
   assert_true(fabs(cfg.initial.orientation[0] - 0.6) < 1e-15);
   assert_true(fabs(cfg.initial.orientation[1] - 0.8) < 1e-15);
+  an_config_free(&cfg);
 }
 
 /* Edge values that are allowed: t3 == t4, nodes at its bounds, integral floats. */
@@ -384,8 +397,10 @@ static void test_allowed_edges(void **state) {
   assert_int_equal(cfg.numerics.nodes, 2);
   assert_true(cfg.gait.times[3] == 2.0);
   char *sets[] = {"numerics.nodes=100000"};
+  an_config_free(&cfg);
   assert_int_equal(load_text("", 1, sets, &cfg, err), 0);
   assert_int_equal(cfg.numerics.nodes, 100000);
+  an_config_free(&cfg);
 }
 
 /* Lists hold any number of items up to AN_MAX_ITEMS (owned arrays, no

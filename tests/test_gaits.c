@@ -228,6 +228,8 @@ static void test_wave_config(void **state) {
   an_config c2;
   assert_int_equal(an_config_load(&c2, path, 0, NULL, err, sizeof err), 0);
   assert_memory_equal(c.gait.wave, c2.gait.wave, sizeof c.gait.wave);
+  an_config_free(&c);
+  an_config_free(&c2);
   unlink(path);
   const struct { const char *yaml, *want; } bad[] = {
       {"gait:\n  wave:\n    K4: {}\n", ":3:5: gait.wave.K4: unknown key (did you mean 'K1'?)"},

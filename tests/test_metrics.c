@@ -424,6 +424,7 @@ static void test_summary_and_table(void **state) {
     unlink(path);
   }
   rmdir(dir);
+  an_config_free(&c);
 
   char *buf = NULL;
   size_t len = 0;
