@@ -11,6 +11,7 @@
 #define MAX_COLS 256   /* columns of a CSV file */
 #define MAX_SHOWN 12   /* snapshots drawn in the configuration and profile figures, and
                           joints drawn in the torque figure of a discrete run */
+#define MAX_PROBES 256 /* probe abscissas of torque.csv read by plot */
 
 /* A CSV file: its header names and numeric rows, with their line numbers. */
 typedef struct {
@@ -41,7 +42,7 @@ typedef struct {
   int nsnap, nnode;       /* snapshots of fields.csv, nodes in each */
   int nshown, shown[MAX_SHOWN];
   int nprobe;             /* distinct abscissas of torque.csv drawn (discrete: joints) */
-  double probe[AN_MAX_LIST];
+  double probe[MAX_PROBES];
   int probe_joint[MAX_SHOWN]; /* discrete: the joint number of each probe drawn */
   double L;               /* X of the tail: the last node's, or the last body's end */
   int side;               /* the head leaves its initial horizontal plane */

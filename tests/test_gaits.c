@@ -202,10 +202,10 @@ static void test_table_errors(void **state) {
   assert_int_equal(load_yaml("gait:\n  type: table\n", &c, err, sizeof err), -1);
   assert_non_null(strstr(err, ":2:9: gait.file: gait type 'table' needs a CSV file"));
   assert_int_equal(load_yaml("gait:\n  type: table\n  file: /nonexistent.csv\n", &c, err, sizeof err), -1);
-  assert_non_null(strstr(err, "/nonexistent.csv: gait.file: cannot open"));
+  assert_non_null(strstr(err, ":3:9: gait.file: /nonexistent.csv: cannot open"));
   /* a device would never end: refused (found by fuzzing) */
   assert_int_equal(load_yaml("gait:\n  type: table\n  file: /dev/zero\n", &c, err, sizeof err), -1);
-  assert_non_null(strstr(err, "/dev/zero: gait.file: not a regular file"));
+  assert_non_null(strstr(err, ":3:9: gait.file: /dev/zero: not a regular file"));
 }
 
 /* The wave's keys: read, checked, written back. */
@@ -228,6 +228,8 @@ static void test_wave_config(void **state) {
   an_config c2;
   assert_int_equal(an_config_load(&c2, path, 0, NULL, err, sizeof err), 0);
   assert_memory_equal(c.gait.wave, c2.gait.wave, sizeof c.gait.wave);
+  an_config_free(&c);
+  an_config_free(&c2);
   unlink(path);
   const struct { const char *yaml, *want; } bad[] = {
       {"gait:\n  wave:\n    K4: {}\n", ":3:5: gait.wave.K4: unknown key (did you mean 'K1'?)"},

@@ -243,7 +243,7 @@ int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
     snprintf(err, errlen, "out of memory");
     goto out;
   }
-  /* MERGE: the configuration's own warnings (config branch) go first here */
+  for (int i = 0; i < L.c->nwarnings; i++) an_warn(&L.warn, 0, "%s", L.c->warnings[i]);
   an_warn_numerics(&L.warn, L.c);
   L.check_every = L.c->gait.period > 0 ? L.c->gait.period / CHECKS_PER_PERIOD : 0;
   an_run_layout lay;

@@ -113,7 +113,7 @@ static an_status fields(an_system *s, int i) {
 static int setup_control(const an_config *cfg, const an_chain *ch, an_chain_data *cd,
                          an_chain_pd **pd) {
   *pd = NULL;
-  if (cfg->body.control != 1 /* pd */) return 0;
+  if (cfg->body.control != AN_CONTROL_PD) return 0;
   *pd = an_chain_pd_create(ch, cd, cfg->body.pd_gains[0], cfg->body.pd_gains[1],
                            cfg->body.feedforward);
   if (!*pd) return -1;
@@ -234,7 +234,7 @@ static void summary(const an_system *s, an_run_summary *sum) {
   sum->discrete = 1;
   sum->nodes = c->ch->n;
   sum->joint = joint[c->ch->joint];
-  sum->control = s->cfg->body.control == 1 /* pd */ ? "pd" : "gait";
+  sum->control = s->cfg->body.control == AN_CONTROL_PD ? "pd" : "gait";
   sum->mass = c->ch->total_mass;
   sum->t = cd->t;
   sum->steps = cd->nstep;
