@@ -120,21 +120,21 @@ an_status an_chain_inverse(const an_chain *ch, an_chain_data *cd) {
   memcpy(wk->pA + 6 * n, wk->b + 6 * n, 6 * sizeof(double));
   for (int j = n; j >= 1; j--) {
     double x[6], TI[36];
-    m6_vec(wk->IA + 36 * j, wk->zeta + 6 * j, x, 0);
+    an_m6_vec(wk->IA + 36 * j, wk->zeta + 6 * j, x, 0);
     for (int k = 0; k < 6; k++) x[k] += wk->pA[6 * j + k];
-    m6_vec(wk->T + 36 * j, x, x, 1);
-    m6_congruence(wk->T + 36 * j, wk->IA + 36 * j, TI);
+    an_m6_vec(wk->T + 36 * j, x, x, 1);
+    an_m6_congruence(wk->T + 36 * j, wk->IA + 36 * j, TI);
     for (int k = 0; k < 36; k++) wk->IA[36 * (j - 1) + k] = ch->Mi[36 * (j - 1) + k] + TI[k];
     for (int k = 0; k < 6; k++) wk->pA[6 * (j - 1) + k] = wk->b[6 * (j - 1) + k] + x[k];
   }
   double rhs[6];
   for (int k = 0; k < 6; k++) rhs[k] = -wk->pA[k];
-  if (!spd_solve(6, wk->IA, rhs, cd->A)) return cd->status = AN_ERR_SINGULAR;
+  if (!an_spd_solve(6, wk->IA, rhs, cd->A)) return cd->status = AN_ERR_SINGULAR;
   for (int j = 1; j <= n; j++) {
     double *A = cd->A + 6 * j, *F = cd->fj + 6 * j;
-    m6_vec(wk->T + 36 * j, cd->A + 6 * (j - 1), A, 0);
+    an_m6_vec(wk->T + 36 * j, cd->A + 6 * (j - 1), A, 0);
     for (int k = 0; k < 6; k++) A[k] += wk->zeta[6 * j + k];
-    m6_vec(wk->IA + 36 * j, A, F, 0);
+    an_m6_vec(wk->IA + 36 * j, A, F, 0);
     for (int k = 0; k < 6; k++) F[k] += wk->pA[6 * j + k];
     s_mul(wk->S + 9 * j, ch->nd, F + 3, cd->tau + 3 * j, 1);
   }
@@ -174,7 +174,7 @@ an_status an_chain_direct(const an_chain *ch, an_chain_data *cd, const double *t
     for (int b = 0; b < nd; b++) { /* D^-1 column by column */
       double e[3] = {0, 0, 0}, x[3];
       e[b] = 1;
-      if (!spd_solve(nd, D, e, x)) return cd->status = AN_ERR_SINGULAR;
+      if (!an_spd_solve(nd, D, e, x)) return cd->status = AN_ERR_SINGULAR;
       for (int a = 0; a < nd; a++) Di[3 * a + b] = x[a];
     }
     double sp[3];
@@ -195,25 +195,25 @@ an_status an_chain_direct(const an_chain *ch, an_chain_data *cd, const double *t
         Ia[6 * i + k] = IA[6 * i + k] - s;
       }
     for (int a = 0; a < nd; a++) du[a] = u[a];
-    m6_vec(Ia, wk->zeta + 6 * j, pa, 0);
+    an_m6_vec(Ia, wk->zeta + 6 * j, pa, 0);
     for (int i = 0; i < 6; i++) {
       double s = 0;
       for (int a = 0; a < nd; a++) s += UD[3 * i + a] * du[a];
       pa[i] += pA[i] + s;
     }
     double TI[36];
-    m6_congruence(wk->T + 36 * j, Ia, TI);
-    m6_vec(wk->T + 36 * j, pa, pa, 1);
+    an_m6_congruence(wk->T + 36 * j, Ia, TI);
+    an_m6_vec(wk->T + 36 * j, pa, pa, 1);
     for (int k = 0; k < 36; k++) wk->IA[36 * (j - 1) + k] = ch->Mi[36 * (j - 1) + k] + TI[k];
     for (int k = 0; k < 6; k++) wk->pA[6 * (j - 1) + k] = wk->b[6 * (j - 1) + k] + pa[k];
   }
   double rhs[6];
   for (int k = 0; k < 6; k++) rhs[k] = -wk->pA[k];
-  if (!spd_solve(6, wk->IA, rhs, cd->A)) return cd->status = AN_ERR_SINGULAR;
+  if (!an_spd_solve(6, wk->IA, rhs, cd->A)) return cd->status = AN_ERR_SINGULAR;
   for (int j = 1; j <= n; j++) {
     double *A = cd->A + 6 * j, *F = cd->fj + 6 * j, x[3], Sx[3];
     const double *U = wk->U + 18 * j, *Di = wk->Dinv + 9 * j, *u = wk->u + 3 * j;
-    m6_vec(wk->T + 36 * j, cd->A + 6 * (j - 1), A, 0);
+    an_m6_vec(wk->T + 36 * j, cd->A + 6 * (j - 1), A, 0);
     for (int k = 0; k < 6; k++) A[k] += wk->zeta[6 * j + k];
     for (int a = 0; a < nd; a++) {
       double s = u[a];
@@ -228,7 +228,7 @@ an_status an_chain_direct(const an_chain *ch, an_chain_data *cd, const double *t
     }
     s_mul(wk->S + 9 * j, nd, nud, Sx, 0);
     for (int k = 0; k < 3; k++) A[3 + k] += Sx[k];
-    m6_vec(wk->IA + 36 * j, A, F, 0);
+    an_m6_vec(wk->IA + 36 * j, A, F, 0);
     for (int k = 0; k < 6; k++) F[k] += wk->pA[6 * j + k];
     for (int a = 0; a < 3; a++) cd->tau[3 * j + a] = a < nd ? tau[3 * j + a] : 0;
   }

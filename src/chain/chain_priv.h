@@ -11,6 +11,7 @@
 #include "anguilla_chain.h"
 #include "engine.h"
 #include "fluid.h"
+#include "linalg6.h"
 
 #define NG AN_CHAIN_NG
 #define FINE_NODES 2001 /* nodes of the continuous mesh the vertebrae are integrated on */
@@ -30,66 +31,6 @@ typedef struct {
 } chain_work;
 
 /* ------------------------------------------------------------ small algebra */
-
-/* C = A B, 6x6 row-major. */
-static inline void m6_mul(const double *A, const double *B, double *C) {
-  for (int i = 0; i < 6; i++)
-    for (int j = 0; j < 6; j++) {
-      double s = 0;
-      for (int k = 0; k < 6; k++) s += A[6 * i + k] * B[6 * k + j];
-      C[6 * i + j] = s;
-    }
-}
-
-/* y = A x (6x6); y = A^T x when tr. */
-static inline void m6_vec(const double *A, const double *x, double *y, int tr) {
-  double t[6];
-  for (int i = 0; i < 6; i++) {
-    double s = 0;
-    for (int k = 0; k < 6; k++) s += (tr ? A[6 * k + i] : A[6 * i + k]) * x[k];
-    t[i] = s;
-  }
-  memcpy(y, t, sizeof t);
-}
-
-/* out = T^T I T (6x6). */
-static inline void m6_congruence(const double *T, const double *I, double *out) {
-  double IT[36];
-  m6_mul(I, T, IT);
-  for (int i = 0; i < 6; i++)
-    for (int j = 0; j < 6; j++) {
-      double s = 0;
-      for (int k = 0; k < 6; k++) s += T[6 * k + i] * IT[6 * k + j];
-      out[6 * i + j] = s;
-    }
-}
-
-/* Solve A x = b for symmetric positive definite A (n <= 6, Cholesky); 0 if not SPD. */
-static inline int spd_solve(int n, const double *A, const double *b, double *x) {
-  double L[36], y[6];
-  for (int i = 0; i < n; i++)
-    for (int j = 0; j <= i; j++) {
-      double s = A[n * i + j];
-      for (int k = 0; k < j; k++) s -= L[n * i + k] * L[n * j + k];
-      if (i == j) {
-        if (!(s > 0)) return 0;
-        L[n * i + i] = sqrt(s);
-      } else {
-        L[n * i + j] = s / L[n * j + j];
-      }
-    }
-  for (int i = 0; i < n; i++) {
-    double s = b[i];
-    for (int k = 0; k < i; k++) s -= L[n * i + k] * y[k];
-    y[i] = s / L[n * i + i];
-  }
-  for (int i = n - 1; i >= 0; i--) {
-    double s = y[i];
-    for (int k = i + 1; k < n; k++) s -= L[n * k + i] * x[k];
-    x[i] = s / L[n * i + i];
-  }
-  return 1;
-}
 
 /* The 6x6 T of joint j: A_child = T A_parent + zeta, T = [Q^T, -Q^T hat d; 0, Q^T]. */
 static inline void joint_T(const double Q[9], double d, double *T) {

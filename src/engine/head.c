@@ -3,6 +3,7 @@
  * [rddot_o; omegadot_o] = II^-1 (F_dl - F_e) (eq. 61), all in the head frame. */
 #include "engine.h"
 #include "fluid.h"
+#include "linalg6.h"
 
 /* Force and torque densities at every point, for the head velocity hv and
  * head acceleration acc = [rddot_o; omegadot_o] (both in F_o):
@@ -115,21 +116,6 @@ void an_wrench_densities(const an_model *m, const struct an_shape *s, const an_h
   densities(m, s, hv, acc, 1, out);
 }
 
-/* Solve Lc Lc^T x = b (6x6). */
-static void chol6_solve(const double *Lc, const double *b, double *x) {
-  double y[6];
-  for (int i = 0; i < 6; i++) {
-    double v = b[i];
-    for (int k = 0; k < i; k++) v -= Lc[6 * i + k] * y[k];
-    y[i] = v / Lc[6 * i + i];
-  }
-  for (int i = 5; i >= 0; i--) {
-    double v = y[i];
-    for (int k = i + 1; k < 6; k++) v -= Lc[6 * k + i] * x[k];
-    x[i] = v / Lc[6 * i + i];
-  }
-}
-
 /* Head acceleration acc = [rddot_o; omegadot_o] in F_o (eq. 61); 0 if II is
  * not positive definite.  out: 6 x npoint scratch. */
 int an_head_solve(const an_model *m, const struct an_shape *s, const an_headvel *hv,
@@ -140,6 +126,6 @@ int an_head_solve(const an_model *m, const struct an_shape *s, const an_headvel 
   double F[6] = {an_fluid_head_drag(m, hv->vr[0]), 0, 0, 0, 0, 0};
   const int P = m->npoint;
   for (int k = 0; k < 6; k++) F[k] += an_sum4(out + (size_t)k * P, P);
-  chol6_solve(s->Lc, F, acc);
+  an_chol_solve(6, s->Lc, F, acc);
   return 1;
 }

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "engine.h"
+#include "linalg6.h"
 
 /* Magnus steps of every interval (SoA, NS = 2 (N-1) steps: 2i the half step
  * to the midpoint, 2i+1 the full step to node i+1), with their first and second
@@ -170,25 +171,6 @@ static void inertia_points(const an_model *m, int P, const double *restrict S,
   }
 }
 
-/* Cholesky factor of the 6x6 SPD matrix A into Lc; 0 if not positive definite. */
-static int chol6(const double *A, double *Lc) {
-  memset(Lc, 0, 36 * sizeof(double));
-  for (int j = 0; j < 6; j++) {
-    double d = A[6 * j + j];
-    for (int k = 0; k < j; k++) d -= Lc[6 * j + k] * Lc[6 * j + k];
-    if (!(d > 0)) return 0;
-    d = sqrt(d);
-    Lc[6 * j + j] = d;
-    for (int i = j + 1; i < 6; i++) {
-      double v = A[6 * i + j];
-      for (int k = 0; k < j; k++) v -= Lc[6 * i + k] * Lc[6 * j + k];
-      Lc[6 * i + j] = v / d;
-    }
-  }
-  return 1;
-}
-
-
 /* The body's shape at time t: R_e, r_e and their exact time derivatives at every
  * point, then II (eqs. 54, 57) and its Cholesky factor. */
 void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape *s) {
@@ -233,7 +215,7 @@ void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape 
     for (int j = 0; j < i; j++) s->II[6 * i + j] = s->II[6 * j + i];
   /* the fields in the section frame: x_s = Q^T x (SoA, after Q in S) */
   for (int v = 0; v < 5; v++) to_section(P, S, H + 3 * v * P, S + (AN_S_P + 3 * v) * P);
-  s->spd = chol6(s->II, s->Lc);
+  s->spd = an_chol(6, s->II, s->Lc);
   s->t = t;
   s->valid = 1;
 }
