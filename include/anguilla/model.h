@@ -12,6 +12,9 @@ extern "C" {
 
 /* Point layout along X: point 2i is node i, point 2i+1 the midpoint of the
  * interval [node i, node i+1] (midpoint in the mesh coordinate xi). */
+struct an_model_private;
+struct an_work;
+
 typedef struct an_model {
   an_config cfg;   /* the resolved configuration (deep copy) */
   int nnode;       /* N */
@@ -31,14 +34,8 @@ typedef struct an_model {
   double *Cad1, *Cam1;
   double Cd_head, Cm_head;
   int fluid_on;
-  double *pc;      /* private: the per-point constants again, SoA (engine.h AN_C_*) */
-  /* gait tables that depend on X alone */
-  double *alphaX;  /* alpha(X) */
-  double *sinX, *cosX; /* sin, cos of 2 pi X / lambda */
-  double *wavepc;  /* private: wave envelope, sin, cos of its phase (9 x npoint) */
-  void *gtab;      /* private: the splines of a table gait (gaittable.c) */
-  int nbreak;      /* gait time breakpoints (steps land on them) */
-  double tbreak[16];
+  struct an_model_private *priv; /* private: per-point constants, gait tables and
+                                  * breakpoints (src/engine/engine.h) */
   /* periodic regime of the law: K_d(., t + T) = K_d(., t) for t >= t_periodic;
    * the shapes at the nslot phases t_periodic + k dt/2 are then computed once */
   double t_periodic, tslot;
@@ -83,8 +80,7 @@ typedef struct an_data {
   int nfirst;       /* first space loops (head accelerations) evaluated */
   int nshape;       /* body shapes computed */
   double dt_last;   /* last step size */
-  /* private workspace */
-  void *work;
+  struct an_work *work; /* private workspace (src/engine/engine.h) */
 } an_data;
 
 an_data *an_data_create(const an_model *m);

@@ -31,6 +31,17 @@ enum { AN_S_Q = 0, AN_S_P = 9, AN_S_W = 12, AN_S_U = 15, AN_S_A = 18, AN_S_G = 2
 enum { AN_C_W = 0, AN_C_RA, AN_C_J1, AN_C_J2, AN_C_J3, AN_C_LD1, AN_C_LD2, AN_C_LD3,
        AN_C_AD1, AN_C_LM2, AN_C_LM3, AN_C_AM1, AN_C_N };
 
+/* The model's private part: what the engine alone reads. */
+struct an_model_private {
+  double *pc;            /* the per-point constants again, SoA (AN_C_N x npoint, AN_C_*) */
+  double *alphaX;        /* gait tables that depend on X alone: alpha(X) */
+  double *sinX, *cosX;   /* sin, cos of 2 pi X / lambda */
+  double *wavepc;        /* wave envelope, sin, cos of its phase (9 x npoint) */
+  struct an_gait_table *gtab; /* the splines of a table gait (gaittable.c) */
+  int nbreak;            /* gait time breakpoints (steps land on them) */
+  double tbreak[16];
+};
+
 /* Head state in the head frame for the wrench loop. */
 typedef struct {
   double v[3], w[3]; /* v_o, omega_o in F_o */
@@ -47,7 +58,7 @@ static inline void an_headvel_of(const an_model *m, const double R[9], const dou
   an_mulvT(R, rel, hv->vr);
 }
 
-typedef struct {
+typedef struct an_work {
   struct an_shape shape[AN_NCACHE]; /* the last shapes, by time */
   int next;
   struct an_shape *pslot; /* periodic regime: one shape per phase (an_model.nslot) */

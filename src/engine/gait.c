@@ -125,15 +125,17 @@ static double envelope(const an_wave *w, double X) {
 static double breakpoints(an_model *m) {
   const an_config *cfg = &m->cfg;
   an_gait_kind ty = cfg->gait.type;
-  m->nbreak = 0;
+  struct an_model_private *pv = m->priv;
+  pv->nbreak = 0;
   if (ty == AN_GAIT_WAVE) {
     double T = 0;
     for (int c = 0; c < 3; c++) {
       const an_wave *w = &cfg->gait.wave[c];
-      m->tbreak[m->nbreak++] = w->t_start;
-      m->tbreak[m->nbreak++] = w->t_ramp;
+      pv->tbreak[pv->nbreak++] = w->t_start;
+      pv->tbreak[pv->nbreak++] = w->t_ramp;
       if (w->schedule_value != 0)
-        for (int k = 0; k < 6 && m->nbreak < 16; k++) m->tbreak[m->nbreak++] = w->schedule[k];
+        for (int k = 0; k < 6 && pv->nbreak < 16; k++)
+          pv->tbreak[pv->nbreak++] = w->schedule[k];
       if (w->nenv == 0) continue;
       if (T == 0) T = w->period;
       else if (w->period != T) T = -1; /* several periods: no phase cache */
@@ -146,10 +148,10 @@ static double breakpoints(an_model *m) {
     return T[cfg->gait.ntt - 1] - T[0];
   }
   if (ty == AN_GAIT_USER) return 0;
-  m->tbreak[m->nbreak++] = cfg->gait.t_start;
-  m->tbreak[m->nbreak++] = cfg->gait.t_ramp;
+  pv->tbreak[pv->nbreak++] = cfg->gait.t_start;
+  pv->tbreak[pv->nbreak++] = cfg->gait.t_ramp;
   if (ty == AN_GAIT_SUBMERGENCE)
-    for (int k = 0; k < 6; k++) m->tbreak[m->nbreak++] = cfg->gait.times[k];
+    for (int k = 0; k < 6; k++) pv->tbreak[pv->nbreak++] = cfg->gait.times[k];
   return cfg->gait.period;
 }
 
@@ -159,19 +161,20 @@ static double breakpoints(an_model *m) {
 int an_gait_prepare(an_model *m, char *err, size_t errlen) {
   const an_config *cfg = &m->cfg;
   const double *al = cfg->gait.alpha;
+  struct an_model_private *pv = m->priv;
   const int P = m->npoint;
   for (int p = 0; p < P; p++) {
     double X = m->X[p];
-    m->alphaX[p] = al[0] * X * X + al[1] * X + al[2];
+    pv->alphaX[p] = al[0] * X * X + al[1] * X + al[2];
     double ph = 2.0 * M_PI * X / cfg->gait.wavelength;
-    m->sinX[p] = sin(ph);
-    m->cosX[p] = cos(ph);
+    pv->sinX[p] = sin(ph);
+    pv->cosX[p] = cos(ph);
     for (int c = 0; c < 3; c++) {
       const an_wave *w = &cfg->gait.wave[c];
       double a = 2.0 * M_PI * X / w->wavelength + w->phase;
-      m->wavepc[(3 * c) * P + p] = envelope(w, X);
-      m->wavepc[(3 * c + 1) * P + p] = sin(a);
-      m->wavepc[(3 * c + 2) * P + p] = cos(a);
+      pv->wavepc[(3 * c) * P + p] = envelope(w, X);
+      pv->wavepc[(3 * c + 1) * P + p] = sin(a);
+      pv->wavepc[(3 * c + 2) * P + p] = cos(a);
     }
   }
   if (cfg->gait.type == AN_GAIT_TABLE && an_gait_table_build(m, err, errlen)) return -1;
@@ -183,7 +186,7 @@ int an_gait_prepare(an_model *m, char *err, size_t errlen) {
   if (T > 0 && cfg->numerics.integrator == AN_INT_RK4 && fabs(r - nearbyint(r)) < 1e-9 * r &&
       r <= 1e5) {
     double tb = 0;
-    for (int k = 0; k < m->nbreak; k++) tb = fmax(tb, m->tbreak[k]);
+    for (int k = 0; k < pv->nbreak; k++) tb = fmax(tb, pv->tbreak[k]);
     m->tslot = half;
     m->t_periodic = ceil(tb / half - 1e-9) * half;
     m->nslot = (int)nearbyint(r);
@@ -204,7 +207,7 @@ void an_gait_eval(const an_model *m, an_work *wk, double t, double *K, double *K
   case AN_GAIT_WAVE:
     for (int c = 0; c < 3; c++) {
       const an_wave *w = &cfg->gait.wave[c];
-      const double *pc = m->wavepc + 3 * c * P;
+      const double *pc = m->priv->wavepc + 3 * c * P;
       wave_time g;
       wave_time_eval(w, t, &g);
       for (int p = 0; p < P; p++)
@@ -213,10 +216,11 @@ void an_gait_eval(const an_model *m, an_work *wk, double t, double *K, double *K
     }
     return;
   default: {
+    const struct an_model_private *pv = m->priv;
     gait_time g;
     gait_time_eval(cfg, t, &g);
     for (int p = 0; p < P; p++)
-      gait_point(cfg, &g, m->alphaX[p], m->sinX[p], m->cosX[p], K + 3 * p, Kd + 3 * p,
+      gait_point(cfg, &g, pv->alphaX[p], pv->sinX[p], pv->cosX[p], K + 3 * p, Kd + 3 * p,
                  Kdd + 3 * p);
   }
   }

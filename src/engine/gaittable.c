@@ -309,7 +309,7 @@ int an_gait_table_build(an_model *m, char *err, size_t errlen) {
   int nx = c->gait.ntx, nt = c->gait.ntt, P = m->npoint, nsp = 3 * P;
   const double *X = c->gait.tab, *T = X + nx, *K = T + nt;
   struct an_gait_table *g = calloc(1, sizeof *g);
-  m->gtab = g;
+  m->priv->gtab = g;
   if (!g) goto oom;
   g->periodic = c->gait.periodic;
   g->t0 = T[0];
@@ -363,7 +363,7 @@ static double table_time(const struct an_gait_table *g, double t) {
 
 /* A workspace for evaluating the table gait of m (one per data object). */
 void *an_gait_table_ws(const an_model *m) {
-  const struct an_gait_table *g = m->gtab;
+  const struct an_gait_table *g = m->priv->gtab;
   return g ? bspline_ws(g->k, g->brk, g->nbreak) : NULL;
 }
 
@@ -376,7 +376,7 @@ void an_gait_table_ws_free(void *ws) {
  * time t, into K, Kd, Kdd; ws from an_gait_table_ws. */
 static void table_eval(const an_model *m, void *ws, int first, int n, double t, double *K,
                        double *Kd, double *Kdd) {
-  const struct an_gait_table *g = m->gtab;
+  const struct an_gait_table *g = m->priv->gtab;
   double tt = table_time(g, t), dbuf[6 * 3];
   int hold = !g->periodic && (t < g->t0 || t > g->t1); /* held constant outside */
   gsl_matrix_view dB = gsl_matrix_view_array(dbuf, (size_t)g->k, 3);
@@ -412,10 +412,10 @@ void an_gait_table_point(const an_model *m, void *ws, int p, double t, double K[
 
 /* Release the interpolant. */
 void an_gait_table_free(an_model *m) {
-  struct an_gait_table *g = m->gtab;
+  struct an_gait_table *g = m->priv->gtab;
   if (!g) return;
   free(g->brk);
   free(g->coef);
   free(g);
-  m->gtab = NULL;
+  m->priv->gtab = NULL;
 }

@@ -22,7 +22,7 @@ static inline __attribute__((always_inline)) void
 densities(const an_model *restrict m, const struct an_shape *restrict s, const an_headvel *hv,
           const double *acc, const int with_acc, double *restrict out) {
   const int P = m->npoint;
-  const double *restrict S = s->S, *restrict C = m->pc;
+  const double *restrict S = s->S, *restrict C = m->priv->pc;
   const double v0 = hv->vr[0], v1 = hv->vr[1], v2 = hv->vr[2]; /* relative to the water */
   const double w0 = hv->w[0], w1 = hv->w[1], w2 = hv->w[2];
   const double a0 = with_acc ? acc[0] : 0, a1 = with_acc ? acc[1] : 0, a2 = with_acc ? acc[2] : 0;

@@ -59,8 +59,8 @@ static double step_end(const an_model *m, double t, double h, double t_stop) {
   double te = t + h;
   double tol = 1e-9 * h;
   if (te > t_stop - tol) te = t_stop;
-  for (int k = 0; k < m->nbreak; k++) {
-    double tb = m->tbreak[k];
+  for (int k = 0; k < m->priv->nbreak; k++) {
+    double tb = m->priv->tbreak[k];
     if (tb > t + tol && tb < te - tol) te = tb;
   }
   return te;

@@ -130,7 +130,7 @@ static void to_section(int P, const double *restrict S, const double *restrict x
  * jt = rho J + (C_am1, 0, 0) (eqs. 6, 15).  Q in S, r_e in H (0-2). */
 static void inertia_points(const an_model *m, int P, const double *restrict S,
                            const double *restrict H, double *restrict ii) {
-  const double *restrict C = m->pc;
+  const double *restrict C = m->priv->pc;
 #pragma GCC ivdep
   for (int p = 0; p < P; p++) {
     const double W = C[AN_C_W * P + p], rA = C[AN_C_RA * P + p];

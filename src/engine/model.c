@@ -16,7 +16,7 @@ an_model *an_model_create(const an_config *cfg, char *err, size_t errlen) {
     return NULL;
   }
   an_model *m = calloc(1, sizeof *m);
-  if (!m) goto oom;
+  if (!m || !(m->priv = calloc(1, sizeof *m->priv))) goto oom;
   if (an_config_copy(&m->cfg, cfg)) goto oom;
   an_config_resolve(&m->cfg);
   m->nnode = cfg->numerics.nodes;
@@ -39,11 +39,11 @@ an_model *an_model_create(const an_config *cfg, char *err, size_t errlen) {
   m->Clm = blk; blk += 2 * P;
   m->Cad1 = blk; blk += P;
   m->Cam1 = blk; blk += P;
-  m->pc = blk; blk += AN_C_N * P;
-  m->alphaX = blk; blk += P;
-  m->sinX = blk; blk += P;
-  m->cosX = blk; blk += P;
-  m->wavepc = blk;
+  m->priv->pc = blk; blk += AN_C_N * P;
+  m->priv->alphaX = blk; blk += P;
+  m->priv->sinX = blk; blk += P;
+  m->priv->cosX = blk; blk += P;
+  m->priv->wavepc = blk;
   if (an_profile_build(m, err, errlen)) {
     an_model_free(m);
     return NULL;
@@ -54,7 +54,7 @@ an_model *an_model_create(const an_config *cfg, char *err, size_t errlen) {
                               m->rhoJ[3 * p + 1], m->rhoJ[3 * p + 2], m->Cld[3 * p],
                               m->Cld[3 * p + 1],  m->Cld[3 * p + 2],  m->Cad1[p],
                               m->Clm[2 * p],      m->Clm[2 * p + 1],  m->Cam1[p]};
-    for (int k = 0; k < AN_C_N; k++) m->pc[(size_t)k * P + p] = v[k];
+    for (int k = 0; k < AN_C_N; k++) m->priv->pc[(size_t)k * P + p] = v[k];
   }
   if (an_gait_prepare(m, err, errlen)) {
     an_model_free(m);
@@ -70,8 +70,9 @@ oom:
 /* Free the model. */
 void an_model_free(an_model *m) {
   if (!m) return;
-  an_gait_table_free(m);
+  if (m->priv) an_gait_table_free(m);
   free(m->X);
+  free(m->priv);
   an_config_free(&m->cfg);
   free(m);
 }
@@ -117,7 +118,7 @@ an_data *an_data_create(const an_model *m) {
   wk->tau = blk; blk += 3 * P;
   wk->np = blk; blk += 3 * P;
   wk->Cp = blk;
-  if (m->gtab && !(wk->gws = an_gait_table_ws(m))) {
+  if (m->priv->gtab && !(wk->gws = an_gait_table_ws(m))) {
     an_data_free(d);
     return NULL;
   }
@@ -191,7 +192,7 @@ an_status an_head_acceleration(const an_model *m, an_data *d) {
   double R[9], acc[6];
   an_headvel hv;
   const struct an_shape *s = current(m, d, R, &hv);
-  if (!an_head_solve(m, s, &hv, ((an_work *)d->work)->out, acc))
+  if (!an_head_solve(m, s, &hv, d->work->out, acc))
     return d->status = AN_ERR_SINGULAR;
   d->nfirst++;
   an_mulv(R, acc, d->a_o);
