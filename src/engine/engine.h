@@ -117,6 +117,10 @@ void an_gait_table_point(const an_model *m, void *ws, int p, double t, double K[
                          double Kdd[3]);
 void an_gait_table_free(an_model *m);
 
+/* Grading of a mesh segment's map xi -> X (makes sqrt end singularities smooth). */
+enum { AN_GRADE_UNIFORM = 0, AN_GRADE_LEFT = 1, AN_GRADE_RIGHT = 2 };
+/* mesh.c */
+void an_mesh_build(an_model *m, int nseg, double *brk, int *grade);
 /* profile.c */
 int an_profile_build(an_model *m, char *err, size_t errlen);
 /* fluid.c */

@@ -1,6 +1,6 @@
 /* Body profile (section IX.A, Fig. 3): semi-axes b(X), c(X) of the elliptic
- * sections, the section inertia of eq. 6, and the mesh along X on which both
- * space loops integrate (docs/model.md "Numerics"). */
+ * sections, the section inertia of eq. 6, and where the mesh of both space
+ * loops (mesh.c) breaks and grades its segments. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,9 +18,6 @@
 #define P06_LT 0.10   /* tail half-ellipsoid length */
 #define P06_LREF 2.0  /* the paper's length and mass: 2 m, 21.7 kg at 1000 kg/m^3 */
 #define P06_MREF 21.7
-
-/* Grading of a segment's map xi -> X (makes sqrt end singularities smooth). */
-enum { GRADE_UNIFORM = 0, GRADE_LEFT = 1, GRADE_RIGHT = 2 };
 
 typedef struct {
   const an_config *cfg;
@@ -85,40 +82,8 @@ static void profile_eval(const profile_ctx *pc, double X, double *b, double *c) 
   *c = cc > 0 ? cc : 0.0;
 }
 
-/* Map of segment k: X(xi) and dX/dxi for xi in [0, 1]. */
-static void seg_map(double a, double bnd, int grade, double xi, double *X, double *dX) {
-  double l = bnd - a;
-  switch (grade) {
-  case GRADE_LEFT: *X = a + l * xi * xi; *dX = 2.0 * l * xi; break;
-  case GRADE_RIGHT: *X = bnd - l * (1 - xi) * (1 - xi); *dX = 2.0 * l * (1 - xi); break;
-  default: *X = a + l * xi; *dX = l; break;
-  }
-}
-
-/* Intervals per segment, proportional to length times wt, at least one each. */
-static void seg_counts(int nseg, const double *brk, const double *wt, int nint, int *cnt) {
-  double L = 0;
-  for (int k = 0; k < nseg; k++) L += wt[k] * (brk[k + 1] - brk[k]);
-  int tot = 0;
-  for (int k = 0; k < nseg; k++) {
-    cnt[k] = (int)lround(nint * wt[k] * (brk[k + 1] - brk[k]) / L);
-    if (cnt[k] < 1) cnt[k] = 1;
-    tot += cnt[k];
-  }
-  while (tot != nint) {
-    int best = -1;
-    double bv = 0;
-    for (int k = 0; k < nseg; k++) {
-      double h = wt[k] * (brk[k + 1] - brk[k]) / cnt[k];
-      if (tot < nint && (best < 0 || h > bv)) { best = k; bv = h; }
-      if (tot > nint && cnt[k] > 1 && (best < 0 || h < bv)) { best = k; bv = h; }
-    }
-    cnt[best] += tot < nint ? 1 : -1;
-    tot += tot < nint ? 1 : -1;
-  }
-}
-
-/* Build the mesh, the semi-axes and the section inertia (eq. 6) at every point. */
+/* The profile's mesh segments (breakpoints and grading), then the mesh
+ * (mesh.c), the semi-axes and the section inertia (eq. 6) at every point. */
 int an_profile_build(an_model *m, char *err, size_t errlen) {
   const an_config *cfg = &m->cfg;
   profile_ctx pc = {cfg, p06_lambda(), NULL, NULL, NULL, NULL, NULL, NULL};
@@ -134,11 +99,11 @@ int an_profile_build(an_model *m, char *err, size_t errlen) {
     }
     nseg = 3;
     brk[0] = 0; brk[1] = P06_R; brk[2] = L - P06_LT; brk[3] = L;
-    grade[0] = GRADE_LEFT; grade[1] = GRADE_UNIFORM; grade[2] = GRADE_RIGHT;
+    grade[0] = AN_GRADE_LEFT; grade[1] = AN_GRADE_UNIFORM; grade[2] = AN_GRADE_RIGHT;
   } else if (cfg->body.profile == AN_PROFILE_ELLIPSOID) {
     nseg = 2; /* sqrt at both tips, graded */
     brk[0] = 0; brk[1] = 0.5 * L; brk[2] = L;
-    grade[0] = GRADE_LEFT; grade[1] = GRADE_RIGHT;
+    grade[0] = AN_GRADE_LEFT; grade[1] = AN_GRADE_RIGHT;
   } else {
     int n = cfg->body.ntable;
     const double *T = cfg->body.table;
@@ -166,46 +131,9 @@ int an_profile_build(an_model *m, char *err, size_t errlen) {
       nseg = 1;
       brk[0] = 0; brk[1] = L;
     }
-    for (int k = 0; k < nseg; k++) grade[k] = GRADE_UNIFORM;
+    for (int k = 0; k < nseg; k++) grade[k] = AN_GRADE_UNIFORM;
   }
-  int nint = m->nnode - 1;
-  if (nseg > nint) { /* too few nodes for the breakpoints: one uniform segment */
-    nseg = 1;
-    brk[1] = L;
-    grade[0] = GRADE_UNIFORM;
-  }
-  int cnt[AN_MAXSEG];
-  double wt[AN_MAXSEG];
-  /* graded segments (nose, tail tip) get 4x their share: it minimises the
-   * tail-closure residual of paper2006 (docs/model.md "Numerics") */
-  for (int k = 0; k < nseg; k++) wt[k] = grade[k] == GRADE_UNIFORM ? 1.0 : 4.0;
-  seg_counts(nseg, brk, wt, nint, cnt);
-
-  int i = 0;
-  for (int k = 0; k < nseg; k++) {
-    double dxi = 1.0 / cnt[k];
-    for (int j = 0; j < cnt[k]; j++, i++) {
-      double X0, Xm, X1, d0, dm, d1;
-      seg_map(brk[k], brk[k + 1], grade[k], j * dxi, &X0, &d0);
-      seg_map(brk[k], brk[k + 1], grade[k], (j + 0.5) * dxi, &Xm, &dm);
-      seg_map(brk[k], brk[k + 1], grade[k], (j + 1) * dxi, &X1, &d1);
-      if (j == 0) X0 = brk[k];
-      if (j == cnt[k] - 1) X1 = brk[k + 1];
-      m->X[2 * i] = X0;
-      m->X[2 * i + 1] = Xm;
-      m->X[2 * i + 2] = X1;
-      m->hs[3 * i] = dxi * d0;
-      m->hs[3 * i + 1] = dxi * dm;
-      m->hs[3 * i + 2] = dxi * d1;
-    }
-  }
-  /* Simpson weights of the integral over [0, L] */
-  for (int p = 0; p < m->npoint; p++) m->W[p] = 0;
-  for (i = 0; i < nint; i++) {
-    m->W[2 * i] += m->hs[3 * i] / 6.0;
-    m->W[2 * i + 1] += 4.0 * m->hs[3 * i + 1] / 6.0;
-    m->W[2 * i + 2] += m->hs[3 * i + 2] / 6.0;
-  }
+  an_mesh_build(m, nseg, brk, grade);
   /* sections: rho A and rho J_i of an ellipse (eq. 6) */
   double rho = cfg->body.density;
   m->mass = 0;
