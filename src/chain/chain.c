@@ -133,11 +133,13 @@ an_chain *an_chain_create(const an_config *cfg, int n, an_joint_kind joint, char
   an_chain *ch = calloc(1, sizeof *ch);
   an_model *m = an_model_create(&c, err, errlen);
   an_config_free(&c);
-  size_t nb = (size_t)n + 1;
-  double *blk = calloc((n + 2) + nb * (2 + P_N + 36 + 2 * NG + 4 * NG), sizeof(double));
-  if (!ch || !m || !blk) {
-    if (m && (!ch || !blk)) snprintf(err, errlen, "out of memory");
-    free(ch); free(blk); an_model_free(m);
+  const size_t nb = (size_t)n + 1;
+  int ok = ch && m;
+  if (ok) AN_ARRAYS_ALLOC(CHAIN_ARRAYS, ok);
+  if (!ok) {
+    if (m) snprintf(err, errlen, "out of memory");
+    if (ch) AN_ARRAYS_FREE(CHAIN_ARRAYS, ch->X);
+    free(ch); an_model_free(m);
     return NULL;
   }
   ch->m = m;
@@ -146,14 +148,6 @@ an_chain *an_chain_create(const an_config *cfg, int n, an_joint_kind joint, char
   ch->nd = joint == AN_JOINT_SPHERICAL ? 3 : joint == AN_JOINT_UNIVERSAL ? 2 : 1;
   ch->substeps = 4;
   ch->L = m->L;
-  ch->X = blk; blk += n + 2;
-  ch->len = blk; blk += nb;
-  ch->mass = blk; blk += nb;
-  ch->prop = blk; blk += P_N * nb;
-  ch->Mi = blk; blk += 36 * nb;
-  ch->gs = blk; blk += NG * nb;
-  ch->gw = blk; blk += NG * nb;
-  ch->gC = blk;
   chain_properties(ch);
   return ch;
 }
@@ -162,61 +156,53 @@ an_chain *an_chain_create(const an_config *cfg, int n, an_joint_kind joint, char
 void an_chain_free(an_chain *ch) {
   if (!ch) return;
   an_model_free(ch->m);
-  free(ch->X);
+  AN_ARRAYS_FREE(CHAIN_ARRAYS, ch->X);
   free(ch);
 }
 
 /* Allocate the chain's state and workspace (once). */
 an_chain_data *an_chain_data_create(const an_chain *ch) {
-  size_t n1 = (size_t)ch->n + 1, ny = 13 + 7 * (size_t)ch->n;
-  size_t total = n1 * (4 + 3 + 3 + 3 + 6 + 3 + 3) + n1 * (9 + 3 + 3 + 3 + 6) +
-                 n1 * (9 + 9 + 3 + 3 + 3 + 36 + 6 + 6 + 36 + 6 + 18 + 9 + 3) + 6 * ny;
+  const size_t n1 = (size_t)ch->n + 1, ny = 13 + 7 * (size_t)ch->n;
   an_chain_data *cd = calloc(1, sizeof *cd);
   chain_work *wk = calloc(1, sizeof *wk);
-  double *blk = calloc(total, sizeof(double));
-  if (!cd || !wk || !blk) {
-    free(cd); free(wk); free(blk);
+  int ok = cd && wk;
+  if (ok) {
+    cd->work = wk;
+    wk->ny = (int)ny;
+    AN_ARRAYS_ALLOC(CHAIN_DATA_BLOCK, ok);
+  }
+  if (!ok) {
+    if (cd) an_chain_data_free(cd); else free(wk);
     return NULL;
   }
-  cd->work = wk;
-  cd->q = blk; blk += 4 * n1;
-  cd->nu = blk; blk += 3 * n1;
-  cd->nud = blk; blk += 3 * n1;
-  cd->tau = blk; blk += 3 * n1;
-  cd->fj = blk; blk += 6 * n1;
-  cd->Mj = blk; blk += 3 * n1;
-  cd->nj = blk; blk += 3 * n1;
-  cd->R = blk; blk += 9 * n1;
-  cd->r = blk; blk += 3 * n1;
-  cd->v = blk; blk += 3 * n1;
-  cd->w = blk; blk += 3 * n1;
-  cd->A = blk; blk += 6 * n1;
-  wk->Q = blk; blk += 9 * n1;
-  wk->S = blk; blk += 9 * n1;
-  wk->c = blk; blk += 3 * n1;
-  wk->wr = blk; blk += 3 * n1;
-  wk->wd = blk; blk += 3 * n1;
-  wk->T = blk; blk += 36 * n1;
-  wk->zeta = blk; blk += 6 * n1;
-  wk->b = blk; blk += 6 * n1;
-  wk->IA = blk; blk += 36 * n1;
-  wk->pA = blk; blk += 6 * n1;
-  wk->U = blk; blk += 18 * n1;
-  wk->Dinv = blk; blk += 9 * n1;
-  wk->u = blk; blk += 3 * n1;
-  wk->ny = (int)ny;
-  wk->y = blk; blk += ny;
-  wk->ys = blk; blk += ny;
-  for (int k = 0; k < 4; k++) { wk->k[k] = blk; blk += ny; }
   return cd;
 }
 
 /* Free the chain data. */
 void an_chain_data_free(an_chain_data *cd) {
   if (!cd) return;
-  free(cd->q); /* the block starts there */
-  free(cd->work);
+  chain_work *wk = cd->work;
+  if (wk) AN_ARRAYS_FREE(CHAIN_DATA_BLOCK, cd->q);
+  free(wk);
   free(cd);
+}
+
+/* 1 when every array of the chain lies in its block, in the list's order. */
+int an_chain_arrays_ok(const an_chain *ch) {
+  const int n = ch->n;
+  const size_t nb = (size_t)n + 1;
+  int ok;
+  AN_ARRAYS_CHECK(CHAIN_ARRAYS, ch->X, ok);
+  return ok;
+}
+
+/* 1 when every array of the chain's data object lies in its block, in the list's order. */
+int an_chain_data_arrays_ok(const an_chain *ch, const an_chain_data *cd) {
+  const size_t n1 = (size_t)ch->n + 1, ny = 13 + 7 * (size_t)ch->n;
+  const chain_work *wk = cd->work;
+  int ok;
+  AN_ARRAYS_CHECK(CHAIN_DATA_BLOCK, cd->q, ok);
+  return ok;
 }
 
 /* ------------------------------------------------- D2: joint kinematics */

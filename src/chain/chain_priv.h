@@ -30,6 +30,29 @@ typedef struct {
   int ny, k1_valid;
 } chain_work;
 
+/* Allocation lists (arrays.h): the chain's arrays (ch) with n joints and nb =
+ * n + 1 bodies in scope, and its data object's (cd, then wk) with n1 = n + 1
+ * and the RK4 state size ny. */
+#define CHAIN_ARRAYS(ARR)                                                                \
+  ARR(ch, X, n + 2) ARR(ch, len, nb) ARR(ch, mass, nb) ARR(ch, prop, P_N * nb)           \
+  ARR(ch, Mi, 36 * nb)                                                                   \
+  ARR(ch, gs, NG * nb) ARR(ch, gw, NG * nb) ARR(ch, gC, 4 * NG * nb)
+#define CHAIN_DATA_ARRAYS(ARR)                                                           \
+  ARR(cd, q, 4 * n1) ARR(cd, nu, 3 * n1) ARR(cd, nud, 3 * n1) ARR(cd, tau, 3 * n1)       \
+  ARR(cd, fj, 6 * n1) ARR(cd, Mj, 3 * n1) ARR(cd, nj, 3 * n1) ARR(cd, R, 9 * n1)         \
+  ARR(cd, r, 3 * n1)                                                                     \
+  ARR(cd, v, 3 * n1) ARR(cd, w, 3 * n1) ARR(cd, A, 6 * n1)
+#define CHAIN_WORK_ARRAYS(ARR)                                                           \
+  ARR(wk, Q, 9 * n1) ARR(wk, S, 9 * n1) ARR(wk, c, 3 * n1) ARR(wk, wr, 3 * n1) ARR(wk, wd, 3 * n1) \
+  ARR(wk, T, 36 * n1) ARR(wk, zeta, 6 * n1) ARR(wk, b, 6 * n1) ARR(wk, IA, 36 * n1)      \
+  ARR(wk, pA, 6 * n1) ARR(wk, U, 18 * n1) ARR(wk, Dinv, 9 * n1) ARR(wk, u, 3 * n1) ARR(wk, y, ny) \
+  ARR(wk, ys, ny) ARR(wk, k[0], ny) ARR(wk, k[1], ny) ARR(wk, k[2], ny) ARR(wk, k[3], ny)
+#define CHAIN_DATA_BLOCK(ARR) CHAIN_DATA_ARRAYS(ARR) CHAIN_WORK_ARRAYS(ARR)
+
+/* 1 when every array of the chain (its data object) lies in its block, in its list (chain.c). */
+int an_chain_arrays_ok(const an_chain *ch);
+int an_chain_data_arrays_ok(const an_chain *ch, const an_chain_data *cd);
+
 /* ------------------------------------------------------------ small algebra */
 
 /* The 6x6 T of joint j: A_child = T A_parent + zeta, T = [Q^T, -Q^T hat d; 0, Q^T]. */

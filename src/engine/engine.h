@@ -4,6 +4,7 @@
 
 #include "anguilla.h"
 #include "an_math.h"
+#include "arrays.h"
 
 #define AN_MAXSEG 64   /* mesh segments (profile breakpoints) */
 #define AN_NCACHE 4    /* body shapes kept, by time (RK4 needs 3) */
@@ -77,6 +78,38 @@ typedef struct an_work {
   double h_next;          /* dopri5: the step size proposed for the next step */
   void *gws;              /* table gait: its B-spline workspace (gaittable.c) */
 } an_work;
+
+/* ------------------------------------------------------ allocation lists
+ * (arrays.h): ARR(owner, field, doubles) with N nodes and P points in scope. */
+
+/* The model's arrays (m, m->priv), one block. */
+#define AN_MODEL_ARRAYS(ARR)                                                             \
+  ARR(m, X, P) ARR(m, hs, 3 * (N - 1)) ARR(m, W, P) ARR(m, b, P) ARR(m, c, P) ARR(m, rhoA, P) \
+  ARR(m, rhoJ, 3 * P) ARR(m, Cld, 3 * P) ARR(m, Clm, 2 * P) ARR(m, Cad1, P) ARR(m, Cam1, P) \
+  ARR(m->priv, pc, AN_C_N * P) ARR(m->priv, alphaX, P) ARR(m->priv, sinX, P)             \
+  ARR(m->priv, cosX, P) ARR(m->priv, wavepc, 9 * P)
+
+/* The data object's fields (d). */
+#define AN_DATA_ARRAYS(ARR)                                                              \
+  ARR(d, r, 3 * N) ARR(d, q, 4 * N) ARR(d, rdot, 3 * N) ARR(d, omega, 3 * N) ARR(d, rddot, 3 * N) \
+  ARR(d, omegadot, 3 * N) ARR(d, n, 3 * N) ARR(d, M, 3 * N) ARR(d, dn, 3 * N) ARR(d, dM, 3 * N)
+
+/* Its workspace (d->work): the AN_NCACHE shapes, then the scratch arrays. */
+#define AN_WORK_ARRAYS(ARR)                                                              \
+  ARR(d->work, shape[0].S, AN_S_N * P) ARR(d->work, shape[1].S, AN_S_N * P)              \
+  ARR(d->work, shape[2].S, AN_S_N * P) ARR(d->work, shape[3].S, AN_S_N * P)              \
+  ARR(d->work, K, 3 * P) ARR(d->work, Kd, 3 * P) ARR(d->work, Kdd, 3 * P) ARR(d->work, tr, 9 * P) \
+  ARR(d->work, kt, 9 * P) ARR(d->work, out, 6 * P) ARR(d->work, om, 9 * 2 * N)           \
+  ARR(d->work, ej, 15 * 2 * N) ARR(d->work, ii, 21 * P) ARR(d->work, hsoa, 15 * P)       \
+  ARR(d->work, nd, 3 * P) ARR(d->work, tau, 3 * P) ARR(d->work, np, 3 * P) ARR(d->work, Cp, 3 * P)
+_Static_assert(AN_NCACHE == 4, "AN_WORK_ARRAYS lists AN_NCACHE shapes");
+
+/* The data object's one block: its fields, then its workspace. */
+#define AN_DATA_BLOCK(ARR) AN_DATA_ARRAYS(ARR) AN_WORK_ARRAYS(ARR)
+
+/* 1 when every array of the model (data object) lies in its block, in its list (model.c). */
+int an_model_arrays_ok(const an_model *m);
+int an_data_arrays_ok(const an_model *m, const an_data *d);
 
 /* One interval of the space quadratures (docs/model.md "Numerics"): with the
  * densities g already multiplied by their local steps at node i (g0), the

@@ -22,28 +22,10 @@ an_model *an_model_create(const an_config *cfg, char *err, size_t errlen) {
   m->nnode = cfg->numerics.nodes;
   m->npoint = 2 * m->nnode - 1;
   m->L = cfg->body.length;
-  size_t P = (size_t)m->npoint;
-  /* one block: X hs W b c rhoA rhoJ Cld Clm Cad1 Cam1 alpha sin cos */
-  size_t total = P + 3 * (size_t)(m->nnode - 1) + P + P + P + P + 3 * P + 3 * P + 2 * P + P +
-                 P + AN_C_N * P + P + P + P + 9 * P;
-  double *blk = calloc(total, sizeof(double));
-  if (!blk) goto oom;
-  m->X = blk; blk += P;
-  m->hs = blk; blk += 3 * (size_t)(m->nnode - 1);
-  m->W = blk; blk += P;
-  m->b = blk; blk += P;
-  m->c = blk; blk += P;
-  m->rhoA = blk; blk += P;
-  m->rhoJ = blk; blk += 3 * P;
-  m->Cld = blk; blk += 3 * P;
-  m->Clm = blk; blk += 2 * P;
-  m->Cad1 = blk; blk += P;
-  m->Cam1 = blk; blk += P;
-  m->priv->pc = blk; blk += AN_C_N * P;
-  m->priv->alphaX = blk; blk += P;
-  m->priv->sinX = blk; blk += P;
-  m->priv->cosX = blk; blk += P;
-  m->priv->wavepc = blk;
+  const size_t N = (size_t)m->nnode, P = (size_t)m->npoint;
+  int ok;
+  AN_ARRAYS_ALLOC(AN_MODEL_ARRAYS, ok);
+  if (!ok) goto oom;
   if (an_profile_build(m, err, errlen)) {
     an_model_free(m);
     return NULL;
@@ -70,8 +52,10 @@ oom:
 /* Free the model. */
 void an_model_free(an_model *m) {
   if (!m) return;
-  if (m->priv) an_gait_table_free(m);
-  free(m->X);
+  if (m->priv) {
+    an_gait_table_free(m);
+    AN_ARRAYS_FREE(AN_MODEL_ARRAYS, m->X);
+  }
   free(m->priv);
   an_config_free(&m->cfg);
   free(m);
@@ -81,43 +65,16 @@ void an_model_free(an_model *m) {
 an_data *an_data_create(const an_model *m) {
   an_data *d = calloc(1, sizeof *d);
   an_work *wk = calloc(1, sizeof *wk);
-  size_t N = (size_t)m->nnode, P = (size_t)m->npoint;
-  size_t total = N * (3 + 4 + 3 + 3 + 3 + 3 + 3 + 3 + 3 + 3) + AN_NCACHE * P * AN_S_N + P * 9 + P * 9 + P * 9 + 6 * P + 24 * 2 * N + 21 * P + 15 * P +
-                 P * 3 * 4;
-  double *blk = calloc(total, sizeof(double));
-  if (!d || !wk || !blk) {
-    free(d); free(wk); free(blk);
+  const size_t N = (size_t)m->nnode, P = (size_t)m->npoint;
+  int ok = d && wk;
+  if (ok) {
+    d->work = wk;
+    AN_ARRAYS_ALLOC(AN_DATA_BLOCK, ok);
+  }
+  if (!ok) {
+    if (d) an_data_free(d); else free(wk);
     return NULL;
   }
-  d->work = wk;
-  d->r = blk; blk += 3 * N;
-  d->q = blk; blk += 4 * N;
-  d->rdot = blk; blk += 3 * N;
-  d->omega = blk; blk += 3 * N;
-  d->rddot = blk; blk += 3 * N;
-  d->omegadot = blk; blk += 3 * N;
-  d->n = blk; blk += 3 * N;
-  d->M = blk; blk += 3 * N;
-  d->dn = blk; blk += 3 * N;
-  d->dM = blk; blk += 3 * N;
-  for (int k = 0; k < AN_NCACHE; k++) {
-    struct an_shape *s = &wk->shape[k];
-    s->S = blk; blk += AN_S_N * P;
-  }
-  wk->K = blk; blk += 3 * P;
-  wk->Kd = blk; blk += 3 * P;
-  wk->Kdd = blk; blk += 3 * P;
-  wk->tr = blk; blk += 9 * P;
-  wk->kt = blk; blk += 9 * P;
-  wk->out = blk; blk += 6 * P;
-  wk->om = blk; blk += 9 * 2 * N;
-  wk->ej = blk; blk += 15 * 2 * N;
-  wk->ii = blk; blk += 21 * P;
-  wk->hsoa = blk; blk += 15 * P;
-  wk->nd = blk; blk += 3 * P;
-  wk->tau = blk; blk += 3 * P;
-  wk->np = blk; blk += 3 * P;
-  wk->Cp = blk;
   if (m->priv->gtab && !(wk->gws = an_gait_table_ws(m))) {
     an_data_free(d);
     return NULL;
@@ -144,14 +101,32 @@ an_data *an_data_create(const an_model *m) {
 void an_data_free(an_data *d) {
   if (!d) return;
   an_work *wk = d->work;
-  if (wk) an_gait_table_ws_free(wk->gws);
-  if (wk && wk->pslot) {
-    free(wk->pslot[0].S);
-    free(wk->pslot);
+  if (wk) {
+    an_gait_table_ws_free(wk->gws);
+    if (wk->pslot) {
+      free(wk->pslot[0].S);
+      free(wk->pslot);
+    }
+    AN_ARRAYS_FREE(AN_DATA_BLOCK, d->r);
   }
-  free(d->r);
-  free(d->work);
+  free(wk);
   free(d);
+}
+
+/* 1 when every array of the model lies in its block, in the list's order. */
+int an_model_arrays_ok(const an_model *m) {
+  const size_t N = (size_t)m->nnode, P = (size_t)m->npoint;
+  int ok;
+  AN_ARRAYS_CHECK(AN_MODEL_ARRAYS, m->X, ok);
+  return ok;
+}
+
+/* 1 when every array of the data object lies in its block, in the list's order. */
+int an_data_arrays_ok(const an_model *m, const an_data *d) {
+  const size_t N = (size_t)m->nnode, P = (size_t)m->npoint;
+  int ok;
+  AN_ARRAYS_CHECK(AN_DATA_BLOCK, d->r, ok);
+  return ok;
 }
 
 /* Time 0 and the configuration's initial head state. */
