@@ -10,11 +10,11 @@ extern "C" {
 
 /* ------------------------------------------------------------------- model */
 
-/* Point layout along X: point 2i is node i, point 2i+1 the midpoint of the
- * interval [node i, node i+1] (midpoint in the mesh coordinate xi). */
-struct an_model_private;
+struct an_model_private; /* private parts, defined in src/engine/engine.h */
 struct an_work;
 
+/* Point layout along X: point 2i is node i, point 2i+1 the midpoint of the
+ * interval [node i, node i+1] (midpoint in the mesh coordinate xi). */
 typedef struct an_model {
   an_config cfg;   /* the resolved configuration (deep copy) */
   int nnode;       /* N */
