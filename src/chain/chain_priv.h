@@ -11,6 +11,7 @@
 #include "anguilla_chain.h"
 #include "engine.h"
 #include "fluid.h"
+#include "linalg6.h"
 #include "ode.h"
 
 #define NG AN_CHAIN_NG
@@ -32,67 +33,31 @@ typedef struct {
   const an_chain *ch;          /* the chain, for the ode's rate function */
 } chain_work;
 
+/* Allocation lists (arrays.h): the chain's arrays (ch) with n joints and nb =
+ * n + 1 bodies in scope, and its data object's (cd, then wk) with n1 = n + 1
+ * and the RK4 state size ny. */
+#define CHAIN_ARRAYS(ARR)                                                                \
+  ARR(ch, X, n + 2) ARR(ch, len, nb) ARR(ch, mass, nb) ARR(ch, prop, P_N * nb)           \
+  ARR(ch, Mi, 36 * nb)                                                                   \
+  ARR(ch, gs, NG * nb) ARR(ch, gw, NG * nb) ARR(ch, gC, 4 * NG * nb)
+#define CHAIN_DATA_ARRAYS(ARR)                                                           \
+  ARR(cd, q, 4 * n1) ARR(cd, nu, 3 * n1) ARR(cd, nud, 3 * n1) ARR(cd, tau, 3 * n1)       \
+  ARR(cd, fj, 6 * n1) ARR(cd, Mj, 3 * n1) ARR(cd, nj, 3 * n1) ARR(cd, R, 9 * n1)         \
+  ARR(cd, r, 3 * n1)                                                                     \
+  ARR(cd, v, 3 * n1) ARR(cd, w, 3 * n1) ARR(cd, A, 6 * n1)
+#define CHAIN_WORK_ARRAYS(ARR)                                                           \
+  ARR(wk, Q, 9 * n1) ARR(wk, S, 9 * n1) ARR(wk, c, 3 * n1) ARR(wk, wr, 3 * n1) ARR(wk, wd, 3 * n1) \
+  ARR(wk, T, 36 * n1) ARR(wk, zeta, 6 * n1) ARR(wk, b, 6 * n1) ARR(wk, IA, 36 * n1)      \
+  ARR(wk, pA, 6 * n1) ARR(wk, U, 18 * n1) ARR(wk, Dinv, 9 * n1) ARR(wk, u, 3 * n1) ARR(wk, y, ny) \
+  ARR(wk, ys, ny) ARR(wk, k[0], ny) ARR(wk, k[1], ny) ARR(wk, k[2], ny) ARR(wk, k[3], ny) \
+  ARR(wk, ode.k, AN_ODE_SCRATCH(ny))
+#define CHAIN_DATA_BLOCK(ARR) CHAIN_DATA_ARRAYS(ARR) CHAIN_WORK_ARRAYS(ARR)
+
+/* 1 when every array of the chain (its data object) lies in its block, in its list (chain.c). */
+int an_chain_arrays_ok(const an_chain *ch);
+int an_chain_data_arrays_ok(const an_chain *ch, const an_chain_data *cd);
+
 /* ------------------------------------------------------------ small algebra */
-
-/* C = A B, 6x6 row-major. */
-static inline void m6_mul(const double *A, const double *B, double *C) {
-  for (int i = 0; i < 6; i++)
-    for (int j = 0; j < 6; j++) {
-      double s = 0;
-      for (int k = 0; k < 6; k++) s += A[6 * i + k] * B[6 * k + j];
-      C[6 * i + j] = s;
-    }
-}
-
-/* y = A x (6x6); y = A^T x when tr. */
-static inline void m6_vec(const double *A, const double *x, double *y, int tr) {
-  double t[6];
-  for (int i = 0; i < 6; i++) {
-    double s = 0;
-    for (int k = 0; k < 6; k++) s += (tr ? A[6 * k + i] : A[6 * i + k]) * x[k];
-    t[i] = s;
-  }
-  memcpy(y, t, sizeof t);
-}
-
-/* out = T^T I T (6x6). */
-static inline void m6_congruence(const double *T, const double *I, double *out) {
-  double IT[36];
-  m6_mul(I, T, IT);
-  for (int i = 0; i < 6; i++)
-    for (int j = 0; j < 6; j++) {
-      double s = 0;
-      for (int k = 0; k < 6; k++) s += T[6 * k + i] * IT[6 * k + j];
-      out[6 * i + j] = s;
-    }
-}
-
-/* Solve A x = b for symmetric positive definite A (n <= 6, Cholesky); 0 if not SPD. */
-static inline int spd_solve(int n, const double *A, const double *b, double *x) {
-  double L[36], y[6];
-  for (int i = 0; i < n; i++)
-    for (int j = 0; j <= i; j++) {
-      double s = A[n * i + j];
-      for (int k = 0; k < j; k++) s -= L[n * i + k] * L[n * j + k];
-      if (i == j) {
-        if (!(s > 0)) return 0;
-        L[n * i + i] = sqrt(s);
-      } else {
-        L[n * i + j] = s / L[n * j + j];
-      }
-    }
-  for (int i = 0; i < n; i++) {
-    double s = b[i];
-    for (int k = 0; k < i; k++) s -= L[n * i + k] * y[k];
-    y[i] = s / L[n * i + i];
-  }
-  for (int i = n - 1; i >= 0; i--) {
-    double s = y[i];
-    for (int k = i + 1; k < n; k++) s -= L[n * k + i] * x[k];
-    x[i] = s / L[n * i + i];
-  }
-  return 1;
-}
 
 /* The 6x6 T of joint j: A_child = T A_parent + zeta, T = [Q^T, -Q^T hat d; 0, Q^T]. */
 static inline void joint_T(const double Q[9], double d, double *T) {
