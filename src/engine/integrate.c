@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "engine.h"
+#include "ode.h"
 
 #define NY 13 /* r_o 3, q_o 4, v_o 3, omega_o 3 */
 
@@ -88,67 +89,39 @@ static an_status rk4_step(const an_model *m, an_data *d, double te) {
   return AN_OK;
 }
 
-/* Dormand-Prince 5(4) tableau. */
-static const double DP_C[7] = {0, 1.0 / 5, 3.0 / 10, 4.0 / 5, 8.0 / 9, 1, 1};
-static const double DP_A[7][6] = {
-    {0},
-    {1.0 / 5},
-    {3.0 / 40, 9.0 / 40},
-    {44.0 / 45, -56.0 / 15, 32.0 / 9},
-    {19372.0 / 6561, -25360.0 / 2187, 64448.0 / 6561, -212.0 / 729},
-    {9017.0 / 3168, -355.0 / 33, 46732.0 / 5247, 49.0 / 176, -5103.0 / 18656},
-    {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}};
-static const double DP_E[7] = {71.0 / 57600, 0, -71.0 / 16695, 71.0 / 1920,
-                               -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
+/* The head state's rate for the adaptive integrator (ode.c). */
+typedef struct {
+  const an_model *m;
+  an_data *d;
+} head_ode;
+
+/* dy/dt at (t, y), for an_ode_dopri5. */
+static an_status head_rate(void *ctx, double t, const double *y, double *dy) {
+  head_ode *h = ctx;
+  return deriv(h->m, h->d, t, y, dy);
+}
 
 /* One accepted Dormand-Prince step from d->t (error per unit of rtol, atol),
  * proposing the next step size; never past t_stop or a breakpoint. */
 static an_status dopri_step(const an_model *m, an_data *d, double t_stop) {
-  double y[NY], k[7][NY], yt[NY], yn[NY];
+  double y[NY], scratch[AN_ODE_SCRATCH(NY)];
   an_work *wk = d->work;
-  double t = d->t, h = wk->h_next > 0 ? wk->h_next : m->cfg.numerics.dt;
-  double rtol = m->cfg.numerics.rtol, atol = m->cfg.numerics.atol;
-  an_status st;
+  head_ode ctx = {m, d};
+  an_ode o = {.rate = head_rate, .ctx = &ctx, .ny = NY, .rtol = m->cfg.numerics.rtol,
+              .atol = m->cfg.numerics.atol, .h_next = wk->h_next, .tbreak = m->priv->tbreak,
+              .nbreak = m->priv->nbreak, .k = scratch, .yt = scratch + 7 * NY,
+              .yn = scratch + 8 * NY};
+  double t = d->t;
   pack(d, y);
-  if ((st = deriv(m, d, t, y, k[0]))) return st;
-  for (int tries = 0; tries < 100; tries++) {
-    double te = step_end(m, t, h, t_stop);
-    double hh = te - t;
-    for (int s = 1; s < 7; s++) {
-      for (int i = 0; i < NY; i++) {
-        double acc = 0;
-        for (int j = 0; j < s; j++) acc += DP_A[s][j] * k[j][i];
-        yt[i] = y[i] + hh * acc;
-      }
-      double ts = s == 6 ? te : t + DP_C[s] * hh;
-      if ((st = deriv(m, d, ts, yt, k[s]))) return st;
-      if (s == 6) memcpy(yn, yt, sizeof yn);
-    }
-    double err = 0;
-    for (int i = 0; i < NY; i++) {
-      double e = 0;
-      for (int s = 0; s < 7; s++) e += DP_E[s] * k[s][i];
-      e *= hh;
-      double sc = atol + rtol * fmax(fabs(y[i]), fabs(yn[i]));
-      err += (e / sc) * (e / sc);
-    }
-    err = sqrt(err / NY);
-    double fac = err > 0 ? 0.9 * pow(err, -0.2) : 5.0;
-    fac = fac < 0.2 ? 0.2 : (fac > 5.0 ? 5.0 : fac);
-    if (err <= 1.0) {
-      an_quat_normalize(yn + 3);
-      if (!an_finite(yn, NY)) return AN_ERR_NAN;
-      unpack(yn, d);
-      d->t = te;
-      /* a step clipped to land on t_stop keeps the size proposed before */
-      wk->h_next = hh < h ? h : hh * fac;
-      d->dt_last = hh;
-      return AN_OK;
-    }
-    h = hh * fac;
-    if (h < 1e-14 * (1.0 + fabs(t))) return AN_ERR_STEP;
-  }
-  return AN_ERR_STEP;
+  an_status st = an_ode_dopri5(&o, &t, y, t_stop, m->cfg.numerics.dt);
+  if (st) return st;
+  an_quat_normalize(y + 3);
+  if (!an_finite(y, NY)) return AN_ERR_NAN;
+  d->dt_last = t - d->t;
+  unpack(y, d);
+  d->t = t;
+  wk->h_next = o.h_next;
+  return AN_OK;
 }
 
 /* One time step of the head dynamics, never past t_stop. */

@@ -19,6 +19,17 @@ static const double A[7][6] = {
 static const double E[7] = {71.0 / 57600, 0, -71.0 / 16695, 71.0 / 1920,
                             -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
 
+/* End of a step of size h from t: clipped to t_stop and to the next breakpoint. */
+static double step_end(const an_ode *o, double t, double h, double t_stop) {
+  double te = t + h, tol = 1e-9 * h;
+  if (te > t_stop - tol) te = t_stop;
+  for (int k = 0; k < o->nbreak; k++) {
+    double tb = o->tbreak[k];
+    if (tb > t + tol && tb < te - tol) te = tb;
+  }
+  return te;
+}
+
 /* One accepted step (tries smaller ones until the error is below 1). */
 an_status an_ode_dopri5(an_ode *o, double *t, double *y, double t_stop, double h0) {
   const int n = o->ny;
@@ -28,8 +39,7 @@ an_status an_ode_dopri5(an_ode *o, double *t, double *y, double t_stop, double h
   an_status st = o->rate(o->ctx, t0, y, k[0]);
   if (st) return st;
   for (int tries = 0; tries < 100; tries++) {
-    double te = t0 + h;
-    if (te > t_stop - 1e-9 * h) te = t_stop;
+    double te = step_end(o, t0, h, t_stop);
     double hh = te - t0;
     for (int s = 1; s < 7; s++) {
       for (int i = 0; i < n; i++) {

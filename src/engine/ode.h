@@ -19,6 +19,8 @@ typedef struct {
   int ny;
   double rtol, atol;
   double h_next;   /* the step size proposed for the next step (0: start at h0) */
+  const double *tbreak; /* times a step never crosses (the gait's breakpoints) */
+  int nbreak;
   double *k;       /* 7 ny: the stages */
   double *yt, *yn; /* ny each */
 } an_ode;
@@ -26,9 +28,10 @@ typedef struct {
 /* Doubles of scratch an_ode needs for ny unknowns (k, yt, yn). */
 #define AN_ODE_SCRATCH(ny) (9 * (size_t)(ny))
 
-/* One accepted step from (*t, y) of at most t_stop - *t, starting from the
- * proposed size (or h0): y and *t advanced, the next size proposed; a step
- * cut to land on t_stop keeps the size proposed before it. */
+/* One accepted step from (*t, y) of at most t_stop - *t, never across a
+ * breakpoint, starting from the proposed size (or h0): y and *t advanced, the
+ * next size proposed; a step cut to land on t_stop keeps the size proposed
+ * before it. */
 an_status an_ode_dopri5(an_ode *o, double *t, double *y, double t_stop, double h0);
 
 #endif
