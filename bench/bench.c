@@ -124,7 +124,9 @@ int main(int argc, char **argv) {
     int n = 16 << i;
     an_config cc = config(3, 81);
     char err[256];
-    an_chain *ch = an_chain_create(&cc, n, AN_JOINT_SPHERICAL, err, sizeof err);
+    cc.body.vertebrae = n;
+    cc.body.joint = AN_JOINT_SPHERICAL;
+    an_chain *ch = an_chain_create(&cc, err, sizeof err);
     if (!ch) { fprintf(stderr, "bench: %s\n", err); return 1; }
     an_chain_data *cd = an_chain_data_create(ch);
     double us[2];

@@ -64,7 +64,9 @@ static void test_chain_lists(void **state) {
   for (int jt = AN_JOINT_SPHERICAL; jt <= AN_JOINT_REVOLUTE; jt++)
     for (int k = 0; k < 2; k++) {
       char err[512];
-      an_chain *ch = an_chain_create(&c, ns[k], (an_joint_kind)jt, err, sizeof err);
+      c.body.vertebrae = ns[k];
+      c.body.joint = (an_joint_kind)jt;
+      an_chain *ch = an_chain_create(&c, err, sizeof err);
       if (!ch) fail_msg("an_chain_create: %s", err);
       an_chain_data *cd = an_chain_data_create(ch);
       assert_non_null(cd);

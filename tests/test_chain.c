@@ -24,7 +24,10 @@ static const char *joint_name[3] = {"spherical", "universal", "revolute"};
 /* Chain of cfg with n joints of type jt, or fail. */
 static an_chain *tc_chain(const an_config *cfg, int n, an_joint_kind jt) {
   char err[512];
-  an_chain *ch = an_chain_create(cfg, n, jt, err, sizeof err);
+  an_config c = *cfg; /* shallow: only the chain's keys change */
+  c.body.vertebrae = n;
+  c.body.joint = jt;
+  an_chain *ch = an_chain_create(&c, err, sizeof err);
   if (!ch) fail_msg("an_chain_create: %s", err);
   return ch;
 }

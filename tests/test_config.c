@@ -370,13 +370,16 @@ static void test_table_length(void **state) {
   an_config_free(&cfg);
 }
 
-/* A non-unit quaternion is normalised. */
+/* A non-unit quaternion is normalised, with a located warning in the
+ * configuration's list (the run's summary.json and stderr), not on stderr. */
 static void test_orientation_normalised(void **state) {
   (void)state;
   char err[ERRLEN];
   an_config cfg;
   assert_int_equal(load_text("initial:\n  orientation: [0, 0, 0, 2]\n", 0, NULL, &cfg, err), 0);
   assert_true(cfg.initial.orientation[3] == 1.0 && cfg.initial.orientation[0] == 0.0);
+  assert_int_equal(cfg.nwarnings, 1);
+  assert_non_null(strstr(cfg.warnings[0], ":2:16: initial.orientation: quaternion of norm 2"));
   an_config_free(&cfg);
   assert_int_equal(load_text("initial:\n  orientation: [3, 4, 0, 0]\n", 0, NULL, &cfg, err), 0);
   assert_true(fabs(cfg.initial.orientation[0] - 0.6) < 1e-15);

@@ -98,9 +98,10 @@ typedef struct an_chain_data {
   void *work;
 } an_chain_data;
 
-/* The chain of n joints cut from the body of cfg (profile, fluid, gait). */
-an_chain *an_chain_create(const an_config *cfg, int n, an_joint_kind joint, char *err,
-                          size_t errlen);
+/* The chain cut from the body of cfg (profile, fluid, gait), every setting
+ * from it: body.vertebrae joints of type body.joint, the passive joints'
+ * body.stiffness and body.damping. */
+an_chain *an_chain_create(const an_config *cfg, char *err, size_t errlen);
 void an_chain_free(an_chain *ch);
 an_chain_data *an_chain_data_create(const an_chain *ch);
 void an_chain_data_free(an_chain_data *cd);

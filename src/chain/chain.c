@@ -118,8 +118,9 @@ static void chain_properties(an_chain *ch) {
 }
 
 /* The chain of n joints cut from the body of cfg. */
-an_chain *an_chain_create(const an_config *cfg, int n, an_joint_kind joint, char *err,
-                          size_t errlen) {
+an_chain *an_chain_create(const an_config *cfg, char *err, size_t errlen) {
+  const int n = cfg->body.vertebrae;
+  const an_joint_kind joint = cfg->body.joint;
   if (n < 1 || n > 100000) {
     snprintf(err, errlen, "body.vertebrae: must be 1..100000, got %d", n);
     return NULL;
@@ -147,6 +148,8 @@ an_chain *an_chain_create(const an_config *cfg, int n, an_joint_kind joint, char
   ch->joint = joint;
   ch->nd = joint == AN_JOINT_SPHERICAL ? 3 : joint == AN_JOINT_UNIVERSAL ? 2 : 1;
   ch->substeps = 4;
+  ch->stiffness = cfg->body.stiffness;
+  ch->damping = cfg->body.damping;
   ch->L = m->L;
   chain_properties(ch);
   return ch;

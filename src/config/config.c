@@ -482,11 +482,14 @@ static int normalise_orientation(an_config *cfg, const node *root, ctx *c) {
   double norm = s * sqrt(ss);
   if (fabs(norm - 1) <= 1e-9) return 0;
   for (int i = 0; i < 4; i++) q[i] /= norm;
-  if (fabs(norm - 1) > 1e-6) {
+  if (fabs(norm - 1) > 1e-6) { /* into the warnings of the run (summary.json, stderr) */
     char buf[32];
-    if (at) fprintf(stderr, "%s:%d:%d: ", at->file, at->line, at->col);
-    fprintf(stderr, "initial.orientation: warning: quaternion of norm %s normalised\n",
-            cfg_fmt_num(norm, buf, sizeof buf));
+    cfg_fmt_num(norm, buf, sizeof buf);
+    if (at)
+      an_config_warn(cfg, "%s:%d:%d: initial.orientation: quaternion of norm %s normalised",
+                     at->file, at->line, at->col, buf);
+    else
+      an_config_warn(cfg, "initial.orientation: quaternion of norm %s normalised", buf);
   }
   return 0;
 }

@@ -271,11 +271,9 @@ an_system *an_system_chain(const an_config *cfg, char *err, size_t n) {
   chain_sys *c = calloc(1, sizeof *c);
   if (!c) { snprintf(err, n, "out of memory"); return NULL; }
   c->s.ops = &OPS;
-  c->ch = an_chain_create(cfg, cfg->body.vertebrae, (an_joint_kind)cfg->body.joint, err, n);
+  c->ch = an_chain_create(cfg, err, n);
   if (!c->ch) { free(c); return NULL; }
   c->s.cfg = &c->ch->m->cfg;
-  c->ch->stiffness = cfg->body.stiffness;
-  c->ch->damping = cfg->body.damping;
   size_t nb = (size_t)c->ch->n + 1;
   c->s.row = malloc(sizeof(double) * 64);
   c->Xb = malloc(sizeof(double) * 3 * nb);
