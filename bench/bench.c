@@ -76,6 +76,37 @@ static double timed(const an_config *c, double T, int reps, int cold, int period
   return median(w, reps);
 }
 
+/* Median wall time of reps whole runs of c through the run loop (an_run) into
+ * no sink (sink 0), memory (1) or the files of dir (2). */
+static double timed_run(const an_config *c, int sink, int reps) {
+  double w[16];
+  char err[512];
+  for (int r = 0; r < reps; r++) {
+    an_sink *k = sink == 1 ? an_sink_memory() : sink == 2 ? an_sink_files("build/bench-run", err, sizeof err) : NULL;
+    an_run_summary s;
+    double t0 = now();
+    if (an_run(c, k, NULL, &s, err, sizeof err)) { fprintf(stderr, "bench: %s\n", err); exit(1); }
+    w[r] = now() - t0;
+    an_run_summary_free(&s);
+    an_sink_free(k);
+  }
+  return median(w, reps);
+}
+
+/* Section 5: the 10 s spiral through the run loop: what the fields at every
+ * step, the metrics and the warnings cost over the bare time loop, and the sinks. */
+static void run_loop(void) {
+  an_config c = config(3, 81);
+  an_config_resolve(&c); /* the snapshots every second, as the example */
+  printf("\n5. The 10 s spiral through the run loop (an_run: fields, metrics, warnings at every step)\n");
+  const char *what[3] = {"no sink (sweeps)", "memory sink (bindings)", "files sink (CSV, the CLI)"};
+  for (int k = 0; k < 3; k++) {
+    double w = timed_run(&c, k, 9);
+    printf("   %-40s %8.3f ms %8.0f x real time\n", what[k], 1e3 * w, 10 / w);
+  }
+  an_config_free(&c);
+}
+
 /* Print the tables. */
 int main(int argc, char **argv) {
   int quick = argc > 1 && !strcmp(argv[1], "--quick");
@@ -147,5 +178,6 @@ int main(int argc, char **argv) {
     an_chain_data_free(cd);
     an_chain_free(ch);
   }
+  run_loop();
   return 0;
 }
