@@ -93,7 +93,8 @@ an_sink *an_sink_files(const char *dir, char *err, size_t errlen);
 /* Every table in memory, for the bindings; read with an_sink_memory_table. */
 an_sink *an_sink_memory(void);
 /* The rows of table k kept by a memory sink: nrow x ncol doubles, row-major,
- * and the column names; NULL when the run had no such table. */
+ * and the column names; NULL when the run had no such table (or s is not a
+ * memory sink). */
 const double *an_sink_memory_table(const an_sink *s, an_table k, int *nrow, int *ncol,
                                    const char *const **cols);
 /* Release a sink (NULL is fine). */

@@ -71,6 +71,7 @@ an_sink *an_sink_memory(void) {
 const double *an_sink_memory_table(const an_sink *s, an_table k, int *nrow, int *ncol,
                                    const char *const **cols) {
   const memory_sink *o = (const memory_sink *)s;
+  if (!s || s->begin != mem_begin) return NULL; /* not a memory sink */
   if (k < 0 || k >= AN_NTAB || !o->lay.ncol[k]) return NULL;
   if (nrow) *nrow = (int)o->nrow[k];
   if (ncol) *ncol = o->lay.ncol[k];
