@@ -5,9 +5,9 @@ CFLAGS  ?= -O3 -g
 # AVX2 where the processor has it (results are the same bits: ISO C mode
 # contracts no FMA and no reduction is reordered)
 ARCH    ?= $(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo -mavx2)
-LAYERS   = engine chain config io run
+LAYERS   = engine chain config io run sweep
 override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS))
-LDLIBS   = -lyaml -lgsl -lgslcblas -lm
+LDLIBS   = -lyaml -lgsl -lgslcblas -lnlopt -lm -pthread
 BUILD   ?= build
 
 LIB_SRC  = $(wildcard $(addsuffix /*.c,$(addprefix src/,$(LAYERS))))

@@ -11,11 +11,13 @@
 #include "anguilla.h"
 #include "coefficients.h"
 #include "plot.h"
+#include "sweep.h"
 
 static const char *USAGE =
     "usage: anguilla run CONFIG.yaml [-o OUTDIR] [--set KEY=VALUE]... [--plot] [--quiet]\n"
     "       anguilla plot OUTDIR [-o FIGDIR] [--quiet]\n"
     "       anguilla coefficients CONFIG.yaml [-o OUTDIR] [--set KEY=VALUE]... [--speed V]\n"
+    "       anguilla sweep SWEEP.yaml [-o OUTDIR] [--jobs J] [--quiet] [--show INDEX]\n"
     "       anguilla --help | --version\n";
 
 static const char *HELP =
@@ -25,7 +27,9 @@ static const char *HELP =
     "commands:\n"
     "  run     simulate a configuration: head motion, body fields, control torques\n"
     "  plot    draw the PNG figures of a run's files (gnuplot)\n"
-    "  coefficients  drag and lift of the rigid body against the angle of attack\n\n"
+    "  coefficients  drag and lift of the rigid body against the angle of attack\n"
+    "  sweep   many runs of a design over dotted keys, into one table (docs/sweeps.md)\n"
+    "  optimize  a gait or body optimised by NLopt over dotted keys (docs/sweeps.md)\n\n"
     "`anguilla run --help`, `anguilla plot --help` for the options.  Exit status:\n"
     "0 done, 1 numerical failure or stopped by SIGINT/SIGTERM (files kept up to\n"
     "the last good step), 2 bad input (nothing written; for plot: bad run files\n"
@@ -268,6 +272,7 @@ int main(int argc, char **argv) {
   if (!strcmp(argv[1], "run")) return cmd_run(argc - 2, argv + 2);
   if (!strcmp(argv[1], "plot")) return plot_command(argc - 2, argv + 2);
   if (!strcmp(argv[1], "coefficients")) return coefficients_command(argc - 2, argv + 2);
+  if (!strcmp(argv[1], "sweep")) return sweep_command(argc - 2, argv + 2);
   fprintf(stderr, "anguilla: unknown command '%s' (anguilla --help)\n", argv[1]);
   return 2;
 }

@@ -69,7 +69,7 @@ int cfg_fail(ctx *c, const node *at, const char *key, const char *fmt, ...) {
 }
 
 /* Allocate an empty node of the given kind at a position; NULL if out of memory. */
-static node *node_new(node_kind kind, const char *file, int line, int col) {
+node *cfg_node_new(node_kind kind, const char *file, int line, int col) {
   node *v = calloc(1, sizeof *v);
   if (!v) return NULL;
   v->kind = kind;
@@ -93,7 +93,7 @@ void cfg_node_free(node *v) {
 }
 
 /* Append an item (sequence) or a key/value pair (mapping); -1 if out of memory. */
-static int node_push(node *v, node *key, node *item) {
+int cfg_node_push(node *v, node *key, node *item) {
   if (v->n == v->cap) {
     size_t cap = v->cap ? 2 * v->cap : 8;
     node **items = realloc(v->item, cap * sizeof *items);
@@ -203,7 +203,7 @@ static int build_node(yaml_parser_t *p, yaml_event_t *ev, const source *src, int
     yaml_event_delete(ev);
     return fail_at(c, src->name, line, col, NULL, "unexpected YAML event");
   }
-  node *v = node_new(kind, src->name, line, col);
+  node *v = cfg_node_new(kind, src->name, line, col);
   if (!v) {
     yaml_event_delete(ev);
     return fail_at(c, src->name, line, col, NULL, "out of memory");
@@ -249,7 +249,7 @@ static int build_node(yaml_parser_t *p, yaml_event_t *ev, const source *src, int
       rc = -1;
       break;
     }
-    if (node_push(v, key, item)) {
+    if (cfg_node_push(v, key, item)) {
       cfg_node_free(key);
       cfg_node_free(item);
       rc = fail_at(c, src->name, line, col, NULL, "out of memory");
@@ -366,7 +366,7 @@ int cfg_load_tree(const char *path, node **root, ctx *c) {
     *root = NULL;
   }
   if (!*root) {
-    *root = node_new(NODE_MAPPING, path ? path : "(defaults)", 1, 1);
+    *root = cfg_node_new(NODE_MAPPING, path ? path : "(defaults)", 1, 1);
     return *root ? 0 : cfg_fail(c, NULL, NULL, "out of memory");
   }
   if ((*root)->kind != NODE_MAPPING) {
@@ -393,7 +393,7 @@ int cfg_apply_set(node *root, const char *set, ctx *c) {
   node *value = NULL;
   if (parse_text(eq + 1, strlen(eq + 1), &src, &value, c)) return -1;
   if (!value) { /* "key=": an empty plain scalar */
-    value = node_new(NODE_SCALAR, SET_FILE, 1, vcol);
+    value = cfg_node_new(NODE_SCALAR, SET_FILE, 1, vcol);
     if (value) value->text = calloc(1, 1);
     if (value) value->plain = 1;
     if (!value || !value->text) {
@@ -429,11 +429,11 @@ int cfg_apply_set(node *root, const char *set, ctx *c) {
       map = slot;
     } else { /* create the key, and an intermediate mapping if needed */
       int kcol = (int)(part - set) + 1;
-      key = node_new(NODE_SCALAR, SET_FILE, 1, kcol);
+      key = cfg_node_new(NODE_SCALAR, SET_FILE, 1, kcol);
       if (key) key->text = strndup(part, len);
       if (key) key->plain = 1;
-      slot = dot ? node_new(NODE_MAPPING, SET_FILE, 1, kcol) : value;
-      if (!key || !key->text || !slot || node_push(map, key, slot)) {
+      slot = dot ? cfg_node_new(NODE_MAPPING, SET_FILE, 1, kcol) : value;
+      if (!key || !key->text || !slot || cfg_node_push(map, key, slot)) {
         cfg_node_free(key);
         if (slot != value) cfg_node_free(slot);
         cfg_node_free(value);

@@ -84,4 +84,17 @@ int cfg_check_key(const node *map, size_t i, const char *parent, const char *pat
 /* Read gait.wave: a mapping with any of K1, K2, K3. */
 int cfg_get_wave(an_config *cfg, const node *v, const char *key, ctx *c);
 
+
+/* ------------------------------------- for the sweeps (config.c, src/sweep) */
+
+/* An empty node of the given kind at a position; NULL if out of memory. */
+node *cfg_node_new(node_kind kind, const char *file, int line, int col);
+/* Append an item (sequence) or a key/value pair (mapping); -1 if out of memory. */
+int cfg_node_push(node *v, node *key, node *item);
+/* Read a tree into cfg as an_config_load reads a file (defaults first). */
+int cfg_read_tree(an_config *cfg, const node *root, ctx *c);
+/* The numbers of dotted key "section.name" of cfg (at most max into out):
+ * their count, 0 for a key that holds no numbers, -1 for no such key. */
+int cfg_get_numbers(const an_config *cfg, const char *key, double *out, int max);
+
 #endif

@@ -584,3 +584,44 @@ int an_config_write_yaml(const an_config *cfg, FILE *f) {
   if (fflush(f) != 0 || ferror(f)) return -1;
   return 0;
 }
+
+/* ----------------------------------------------- for the sweeps (src/sweep) */
+
+/* Read a tree into cfg as an_config_load reads a file: defaults, every key checked. */
+int cfg_read_tree(an_config *cfg, const node *root, ctx *c) {
+  an_config_default(cfg);
+  if (interpret(cfg, root, c)) {
+    an_config_free(cfg);
+    return -1;
+  }
+  return 0;
+}
+
+/* The numbers of the dotted key "section.name" of cfg (at most max into out):
+ * their count, 0 for a key that holds no numbers, -1 for no such key. */
+int cfg_get_numbers(const an_config *cfg, const char *key, double *out, int max) {
+  const char *dot = strchr(key, '.');
+  if (!dot) return -1;
+  for (int j = 0; j < COUNT(sections); j++) {
+    const section_spec *s = &sections[j];
+    if (strlen(s->name) != (size_t)(dot - key) || strncmp(s->name, key, (size_t)(dot - key)))
+      continue;
+    const key_spec *k = find_spec(s, dot + 1);
+    if (!k) return -1;
+    int n = 0;
+    const double *x = NULL;
+    double one;
+    switch (k->kind) {
+    case V_NUMBER: n = 1; x = cfield_double(cfg, k->off); break;
+    case V_INTEGER: n = 1; one = cfield_int(cfg, k->off); x = &one; break;
+    case V_VECTOR:
+    case V_TIMES: n = k->n; x = cfield_double(cfg, k->off); break;
+    case V_LIST: n = cfield_int(cfg, k->count_off); x = cfield_double(cfg, k->off); break;
+    default: return 0;
+    }
+    if (n < 0) n = 0;
+    for (int i = 0; i < n && i < max; i++) out[i] = x[i];
+    return n;
+  }
+  return -1;
+}

@@ -1,0 +1,24 @@
+/* anguilla sweep and anguilla optimize: many runs of one configuration
+ * (app/sweep.c, app/optimize.c; docs/sweeps.md). */
+#ifndef ANGUILLA_APP_SWEEP_H
+#define ANGUILLA_APP_SWEEP_H
+
+#include <signal.h>
+
+/* `anguilla sweep SWEEP.yaml [-o OUTDIR] [--jobs J] [--quiet] [--show INDEX]`. */
+int sweep_command(int argc, char **argv);
+/* `anguilla optimize OPT.yaml [-o OUTDIR] [--jobs J] [--quiet]`. */
+int optimize_command(int argc, char **argv);
+
+/* The signal that asked the sweep to stop, 0 while none came. */
+extern volatile sig_atomic_t sweep_stop;
+/* Catch SIGINT and SIGTERM once into sweep_stop. */
+void sweep_catch_signals(void);
+/* Seconds on a monotonic clock. */
+double sweep_now(void);
+/* The processors online (the default of --jobs). */
+int sweep_cores(void);
+/* Read the value of --jobs; -1 with a message when it is not a count >= 1. */
+int sweep_jobs_arg(const char *cmd, const char *v);
+
+#endif

@@ -1,0 +1,112 @@
+/* anguilla: sweeps of many runs (docs/sweeps.md): the sweep file and its
+ * design, the runs' rows of results.csv, the table that survives a stop, and
+ * the pool of threads that runs them.  The optimiser (an_optimize) drives
+ * the same runs from NLopt. */
+#ifndef ANGUILLA_SWEEP_H
+#define ANGUILLA_SWEEP_H
+
+#include <signal.h>
+#include <stdio.h>
+
+#include "anguilla/run.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ------------------------------------------------------------ sweep files */
+
+typedef struct an_sweep an_sweep;
+
+typedef enum { AN_DESIGN_GRID = 0, AN_DESIGN_RANDOM, AN_DESIGN_LHS, AN_DESIGN_SOBOL } an_design;
+
+/* What a sweep or an optimisation file may hold besides base, set and vary. */
+typedef enum { AN_SWEEP_FILE = 0, AN_OPTIMIZE_FILE = 1 } an_sweep_kind;
+
+/* Load SWEEP.yaml (kind AN_SWEEP_FILE) or the base/set/vary part of OPT.yaml
+ * (AN_OPTIMIZE_FILE: every vary key a range; objective ... are read by
+ * an_optimize_load).  NULL with one line "FILE:LINE:COLUMN: KEY: what is
+ * wrong" in err. */
+an_sweep *an_sweep_load(const char *path, an_sweep_kind kind, char *err, size_t errlen);
+void an_sweep_free(an_sweep *s);
+
+/* Runs of the sweep (the design's size). */
+int an_sweep_runs(const an_sweep *s);
+/* Varied keys, key j by its dotted name ("gait.alpha[2]"). */
+int an_sweep_nvary(const an_sweep *s);
+const char *an_sweep_key(const an_sweep *s, int j);
+/* Range of varied key j: min, max, log scale (0 or 1); -1 when it is a list. */
+int an_sweep_range(const an_sweep *s, int j, double *min, double *max, int *log_scale);
+/* keep: all (1) or none (0). */
+int an_sweep_keep_all(const an_sweep *s);
+
+/* The configuration of run i (resolved, ready for an_run): 0, or -1 with the
+ * loader's one-line message when a value is refused (out of range ...). */
+int an_sweep_config(const an_sweep *s, int i, an_config *cfg, char *err, size_t errlen);
+/* The same at the point x (nvary numbers, one per range key, as given). */
+int an_sweep_config_at(const an_sweep *s, const double *x, an_config *cfg, char *err,
+                       size_t errlen);
+/* Write the resolved sweep (OUTDIR/sweep.yaml): the design, the varied keys
+ * and the base configuration with the set keys applied. */
+int an_sweep_write_yaml(const an_sweep *s, FILE *f);
+
+/* ------------------------------------------------------------- the rows */
+
+/* The header line of results.csv (with its newline; malloc'd). */
+char *an_sweep_header(const an_sweep *s);
+/* The row of run i after its summary (sum NULL: the run did not start, its
+ * status is status) with its newline; malloc'd. */
+char *an_sweep_row(const an_sweep *s, int i, const char *status, const an_run_summary *sum);
+/* Do run i: its configuration, the run (into OUTDIR/runs/INDEX when keep is
+ * all and outdir is not NULL), its row into *row.  Returns 0 with a row, or
+ * 1 without one when stop was raised during the run. */
+int an_sweep_do(const an_sweep *s, int i, const char *outdir, volatile sig_atomic_t *stop,
+                char **row);
+
+/* The value of numeric column name of results.csv ("metrics.forward_speed")
+ * in a summary: 0, or -1 when there is no such column. */
+int an_sweep_metric(const an_run_summary *sum, const char *name, double *x);
+/* Whether name is a numeric column of results.csv. */
+int an_sweep_is_metric(const char *name);
+
+/* ------------------------------------------------------ OUTDIR/results.csv */
+
+typedef struct an_results an_results;
+
+/* Open OUTDIR/results.csv for the sweep (OUTDIR created): a new table, or the
+ * rows of an earlier, stopped try of the same sweep (a partial last row
+ * dropped); OUTDIR/sweep.yaml is written or checked.  NULL with a message
+ * (another sweep in OUTDIR, a write error). */
+an_results *an_results_open(const an_sweep *s, const char *outdir, char *err, size_t errlen);
+/* Whether run i has its row. */
+int an_results_has(const an_results *r, int i);
+/* Rows in the table. */
+int an_results_count(const an_results *r);
+/* Append the row of run i and flush it to the file (thread-safe); 0 or -1. */
+int an_results_add(an_results *r, int i, const char *row);
+/* When every run has its row: sort the table into index order (written
+ * under a temporary name, then renamed); 0 or -1 with a message. */
+int an_results_finish(an_results *r, char *err, size_t errlen);
+void an_results_close(an_results *r);
+
+/* ------------------------------------------------------ the pool of threads */
+
+typedef struct an_pool an_pool;
+
+/* Start jobs threads that take the runs not yet in r, in index order, and
+ * add their rows to r; they stop taking runs when *stop becomes nonzero
+ * (the runs under way are then interrupted and left without a row). */
+an_pool *an_pool_start(const an_sweep *s, an_results *r, const char *outdir, int jobs,
+                       volatile sig_atomic_t *stop);
+/* The next run to do, or -1 when none is left or stop was raised
+ * (thread-safe: a coordinator hands these to other processes). */
+int an_pool_take(an_pool *p);
+/* Whether the threads are done (no run left to them, or stopped). */
+int an_pool_idle(an_pool *p);
+/* Join the threads and release the pool; -1 when a row could not be written. */
+int an_pool_finish(an_pool *p);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

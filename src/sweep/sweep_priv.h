@@ -1,0 +1,55 @@
+/* The private side of the sweeps (src/sweep): the loaded sweep file, shared
+ * by its reader (sweep_file.c), the design (design.c), the runs' rows (row.c). */
+#ifndef AN_SWEEP_PRIV_H
+#define AN_SWEEP_PRIV_H
+
+#include "anguilla.h"
+#include "anguilla/sweep.h"
+#include "cfgtree.h"
+
+#define SWEEP_MAX_RUNS 10000000 /* most runs of one sweep */
+#define SWEEP_MAX_ELEM 256      /* most numbers of a key that takes an element */
+
+/* One varied key. */
+typedef struct {
+  char key[KEY_LEN];  /* dotted, as written: "gait.alpha[2]" */
+  char base[KEY_LEN]; /* without the element: "gait.alpha" */
+  int elem;           /* the element, -1 for the whole key */
+  const node *at;     /* its value in the sweep file (messages) */
+  int is_range;       /* 1: {min, max, scale, points}; 0: a list of values */
+  double min, max;
+  int log, points;    /* points 0: not given */
+  int nlist;          /* list: values (nodes of the sweep file) */
+  const node *const *list;
+} sweep_key;
+
+struct an_sweep {
+  char path[AN_PATH];      /* the sweep file */
+  char base_path[AN_PATH]; /* the base configuration file ("" for an inline one) */
+  node *root;              /* the sweep file's tree */
+  node *base_root;         /* the base file's tree (NULL: inline) */
+  node *base;              /* the base tree with the set keys grafted (owned) */
+  an_config base_cfg;      /* it, read: element defaults, sweep.yaml */
+  int kind;                /* an_sweep_kind */
+  int nvary;
+  sweep_key *vary;
+  an_design design;
+  int samples;
+  long seed;
+  int keep_all;
+  int nrun;
+  double *val;             /* nrun x nvary: a range's value or a list's index */
+};
+
+/* Graft value v (copied) at the dotted key of tree root, replacing what is
+ * there, with element elem (>= 0) of a vector whose other numbers come from
+ * cfg; 0 or -1 when out of memory. */
+int sweep_graft(node *root, const char *key, int elem, const node *v, const an_config *cfg);
+/* A deep copy of a node; NULL when out of memory. */
+node *sweep_node_copy(const node *v);
+/* Fill s->val with the values of every run of the design; 0 or -1 with a message. */
+int sweep_design(an_sweep *s, ctx *c);
+/* Text of a scalar or a flow list of scalars into buf. */
+const char *sweep_node_text(const node *v, char *buf, size_t n);
+
+#endif
