@@ -16,10 +16,12 @@ LIB_HDR  = $(wildcard include/*.h include/anguilla/*.h src/*/*.h)
 APP_SRC  = $(wildcard app/*.c)
 APP_OBJ  = $(patsubst app/%.c,$(BUILD)/obj/app_%.o,$(APP_SRC))
 TESTS    = $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
+MPICC   ?= $(shell command -v mpicc 2>/dev/null)
+MPI_BIN  = $(if $(MPICC),$(BUILD)/anguilla-mpi)
 
-.PHONY: all build test bench bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
+.PHONY: all build mpi test bench bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
 all: build
-build: $(BUILD)/anguilla
+build: $(BUILD)/anguilla $(MPI_BIN)
 
 $(BUILD)/obj/%.o: src/%.c $(LIB_HDR)
 	@mkdir -p $(dir $@)
@@ -35,9 +37,17 @@ $(BUILD)/test_%: tests/test_%.c $(wildcard tests/*.h) $(BUILD)/libanguilla.a
 $(BUILD)/obj:
 	mkdir -p $@
 
+# the MPI variant build/anguilla-mpi (MPI_BIN), only where mpicc is (docs/sweeps.md)
+$(BUILD)/obj/mpi/app_%.o: app/%.c $(LIB_HDR) $(wildcard app/*.h)
+	@mkdir -p $(dir $@)
+	$(MPICC) $(CFLAGS) -DAN_MPI -c $< -o $@
+$(BUILD)/anguilla-mpi: $(patsubst app/%.c,$(BUILD)/obj/mpi/app_%.o,$(APP_SRC)) $(BUILD)/libanguilla.a
+	$(MPICC) $(CFLAGS) $^ $(LDLIBS) -o $@
+mpi: $(BUILD)/anguilla-mpi
+
 # every test program; the CLI tests need build/anguilla
-test: $(TESTS) $(BUILD)/anguilla
-	@fail=0; for t in $(TESTS); do echo "== $$t"; ANGUILLA=$(BUILD)/anguilla $$t || fail=1; done; \
+test: $(TESTS) $(BUILD)/anguilla $(MPI_BIN)
+	@fail=0; for t in $(TESTS); do echo "== $$t"; ANGUILLA=$(BUILD)/anguilla ANGUILLA_MPI=$(MPI_BIN) $$t || fail=1; done; \
 	if [ $$fail -ne 0 ]; then echo "make test: some tests FAILED"; exit 1; fi
 
 $(BUILD)/bench: bench/bench.c $(BUILD)/libanguilla.a

@@ -218,7 +218,7 @@ static int run_sweep(const an_sweep *s, const char *path, const char *outdir, in
   }
 #endif
   if (!ok) return 2;
-  progress pg = {quiet, isatty(2), 0, sweep_now(), 0, an_results_count(r)};
+  progress pg = {quiet, isatty(2), 0, sweep_now(), sweep_now(), an_results_count(r)};
   double t0 = sweep_now();
   int rc;
 #ifdef AN_MPI

@@ -94,7 +94,8 @@ int cfg_node_push(node *v, node *key, node *item);
 /* Read a tree into cfg as an_config_load reads a file (defaults first). */
 int cfg_read_tree(an_config *cfg, const node *root, ctx *c);
 /* The numbers of dotted key "section.name" of cfg (at most max into out):
- * their count, 0 for a key that holds no numbers, -1 for no such key. */
-int cfg_get_numbers(const an_config *cfg, const char *key, double *out, int max);
+ * their count, 0 for a key that holds no numbers, -1 for no such key; *list
+ * (may be NULL): whether the key is a list (vector, times, list). */
+int cfg_get_numbers(const an_config *cfg, const char *key, double *out, int max, int *list);
 
 #endif

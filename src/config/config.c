@@ -598,8 +598,9 @@ int cfg_read_tree(an_config *cfg, const node *root, ctx *c) {
 }
 
 /* The numbers of the dotted key "section.name" of cfg (at most max into out):
- * their count, 0 for a key that holds no numbers, -1 for no such key. */
-int cfg_get_numbers(const an_config *cfg, const char *key, double *out, int max) {
+ * their count, 0 for a key that holds no numbers, -1 for no such key; *list
+ * (may be NULL) says whether the key is a list (vector, times, list). */
+int cfg_get_numbers(const an_config *cfg, const char *key, double *out, int max, int *list) {
   const char *dot = strchr(key, '.');
   if (!dot) return -1;
   for (int j = 0; j < COUNT(sections); j++) {
@@ -619,6 +620,7 @@ int cfg_get_numbers(const an_config *cfg, const char *key, double *out, int max)
     case V_LIST: n = cfield_int(cfg, k->count_off); x = cfield_double(cfg, k->off); break;
     default: return 0;
     }
+    if (list) *list = k->kind != V_NUMBER && k->kind != V_INTEGER;
     if (n < 0) n = 0;
     for (int i = 0; i < n && i < max; i++) out[i] = x[i];
     return n;

@@ -77,7 +77,7 @@ static node *graft_value(const char *key, int elem, const node *v, const an_conf
   if (elem < 0) return sweep_node_copy(v);
   double x[SWEEP_MAX_ELEM];
   char buf[32];
-  int n = cfg_get_numbers(cfg, key, x, SWEEP_MAX_ELEM);
+  int n = cfg_get_numbers(cfg, key, x, SWEEP_MAX_ELEM, NULL);
   node *seq = node_like(NODE_SEQUENCE, v);
   for (int i = 0; seq && i < n && i < SWEEP_MAX_ELEM; i++) {
     node *it = i == elem ? sweep_node_copy(v) : scalar(cfg_fmt_num(x[i], buf, sizeof buf), v);

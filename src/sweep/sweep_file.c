@@ -44,7 +44,7 @@ static int get_int(const node *v, const char *key, int lo, long hi, long *out, c
 static int known_key(const an_config *cfg, const char *key) {
   double x[SWEEP_MAX_ELEM];
   if (!strncmp(key, "gait.wave.", 10)) return 1; /* checked by the loader */
-  return cfg_get_numbers(cfg, key, x, SWEEP_MAX_ELEM) >= 0;
+  return cfg_get_numbers(cfg, key, x, SWEEP_MAX_ELEM, NULL) >= 0;
 }
 
 /* Split "a.b[3]" into its key "a.b" and element 3 (-1 without one); -1 with
@@ -77,8 +77,8 @@ static int parse_key(const char *name, const node *at, const char *parent, const
                     base);
   if (*elem >= 0) {
     double x[SWEEP_MAX_ELEM];
-    int n = cfg_get_numbers(cfg, base, x, SWEEP_MAX_ELEM);
-    if (n <= 0 && !strncmp(base, "gait.wave.", 10)) n = 0;
+    int list = 0, n = cfg_get_numbers(cfg, base, x, SWEEP_MAX_ELEM, &list);
+    if (!list) n = 0;
     if (*elem >= n)
       return n > 0 ? cfg_fail(c, at, full, "%s has %d elements, [0] to [%d]", base, n, n - 1)
                    : cfg_fail(c, at, full, "%s is not a list of numbers in the base", base);
@@ -241,6 +241,13 @@ static int read_vary(an_sweep *s, ctx *c) {
   return 0;
 }
 
+/* Report an error at the value of varied key k. */
+static int vary_fail(ctx *c, const sweep_key *k, const char *what) {
+  char key[KEY_LEN + 8];
+  snprintf(key, sizeof key, "vary.%s", k->key);
+  return cfg_fail(c, k->at, key, "%s", what);
+}
+
 /* design, samples, seed, keep; the checks between them. */
 static int read_design(an_sweep *s, ctx *c) {
   const node *d = top(s, "design"), *n = top(s, "samples"), *seed = top(s, "seed"),
@@ -258,7 +265,7 @@ static int read_design(an_sweep *s, ctx *c) {
     if (seed) return cfg_fail(c, seed, "seed", "only for design random, lhs or sobol");
     for (int j = 0; j < s->nvary; j++)
       if (s->vary[j].is_range && !s->vary[j].points)
-        return cfg_fail(c, s->vary[j].at, s->vary[j].key, "a grid needs points in the range");
+        return vary_fail(c, &s->vary[j], "a grid needs points in the range");
     return 0;
   }
   if (!n)
@@ -267,8 +274,7 @@ static int read_design(an_sweep *s, ctx *c) {
   s->samples = (int)x;
   for (int j = 0; j < s->nvary; j++)
     if (s->vary[j].points)
-      return cfg_fail(c, s->vary[j].at, s->vary[j].key, "points is for design: grid (this is %s)",
-                      design_names[v]);
+      return vary_fail(c, &s->vary[j], "points is for design: grid");
   if (s->design == AN_DESIGN_SOBOL && s->nvary > 40)
     return cfg_fail(c, top(s, "vary"), "vary", "sobol takes at most 40 keys, got %d", s->nvary);
   return 0;
