@@ -18,6 +18,7 @@ static const char *USAGE =
     "       anguilla plot OUTDIR [-o FIGDIR] [--quiet]\n"
     "       anguilla coefficients CONFIG.yaml [-o OUTDIR] [--set KEY=VALUE]... [--speed V]\n"
     "       anguilla sweep SWEEP.yaml [-o OUTDIR] [--jobs J] [--quiet] [--show INDEX]\n"
+    "       anguilla optimize OPT.yaml [-o OUTDIR] [--jobs J] [--quiet]\n"
     "       anguilla --help | --version\n";
 
 static const char *HELP =
@@ -273,6 +274,7 @@ int main(int argc, char **argv) {
   if (!strcmp(argv[1], "plot")) return plot_command(argc - 2, argv + 2);
   if (!strcmp(argv[1], "coefficients")) return coefficients_command(argc - 2, argv + 2);
   if (!strcmp(argv[1], "sweep")) return sweep_command(argc - 2, argv + 2);
+  if (!strcmp(argv[1], "optimize")) return optimize_command(argc - 2, argv + 2);
   fprintf(stderr, "anguilla: unknown command '%s' (anguilla --help)\n", argv[1]);
   return 2;
 }

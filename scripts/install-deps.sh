@@ -1,9 +1,10 @@
 #!/bin/sh
-# Install the Debian packages anguilla needs (build, tests, plots), when missing;
+# Install the Debian packages anguilla needs (build, tests, plots, NLopt for
+# anguilla optimize, OpenMPI for build/anguilla-mpi), when missing;
 # with --reliability also those of make valgrind and make fuzz (clang with its
 # libFuzzer runtime, valgrind; make sanitize needs only gcc).
 set -e
-PKGS="build-essential pkg-config libyaml-dev libgsl-dev libcmocka-dev gnuplot-nox"
+PKGS="build-essential pkg-config libyaml-dev libgsl-dev libcmocka-dev gnuplot-nox libnlopt-dev libopenmpi-dev openmpi-bin"
 if [ "${1:-}" = "--reliability" ]; then PKGS="$PKGS clang libclang-rt-dev valgrind"; fi
 missing=""
 for p in $PKGS; do

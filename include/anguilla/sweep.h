@@ -106,6 +106,35 @@ int an_pool_idle(an_pool *p);
 /* Join the threads and release the pool; -1 when a row could not be written. */
 int an_pool_finish(an_pool *p);
 
+/* ------------------------------------------------------------ optimisation */
+
+typedef struct an_optimize an_optimize;
+
+/* Load OPT.yaml: base, set, vary (ranges), objective {maximize | minimize:
+ * METRIC}, constraints ["METRIC <= VALUE", ...], evaluations (100),
+ * algorithm (cobyla, bobyqa, neldermead, sbplx; cobyla), seed.  NULL with
+ * a located one-line message. */
+an_optimize *an_optimize_load(const char *path, char *err, size_t errlen);
+void an_optimize_free(an_optimize *o);
+/* Its base, set and vary, as a sweep (an_sweep_config_at). */
+const an_sweep *an_optimize_sweep(const an_optimize *o);
+/* Run it: every evaluation a row of OUTDIR/history.csv (the columns of
+ * results.csv, index = evaluation), the best feasible configuration in
+ * OUTDIR/best.yaml, its objective in *best, the evaluations in *evals.
+ * 0; 1 when no run met the constraints; -1 on an error (message in err). */
+int an_optimize_run(an_optimize *o, const char *outdir, volatile sig_atomic_t *stop,
+                    double *best, int *evals, char *err, size_t errlen);
+
+/* An objective for an_optimize_box: f(x), and cons[0..m-1] (<= 0 where met). */
+typedef double (*an_opt_fn)(const double *x, void *user, double *cons);
+/* Minimise f over the box [lo, hi] from x (the minimiser on return) with
+ * NLopt's algorithm (an_optimize_algorithm), at most evals calls, initial
+ * step step; m inequality constraints.  0, or -1 when NLopt fails. */
+int an_optimize_box(int n, const double *lo, const double *hi, double *x, int m, an_opt_fn f,
+                    void *user, int algorithm, int evals, double step, double *fbest);
+/* The index of an algorithm name ("cobyla" ...), -1 when unknown. */
+int an_optimize_algorithm(const char *name);
+
 #ifdef __cplusplus
 }
 #endif

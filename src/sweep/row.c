@@ -187,13 +187,19 @@ char *an_sweep_header(const an_sweep *s) {
 
 /* The row of run i. */
 char *an_sweep_row(const an_sweep *s, int i, const char *status, const an_run_summary *sum) {
+  return sweep_row_at(s, i, s->val + (size_t)i * s->nvary, status, sum);
+}
+
+/* The row numbered i with the values val of the varied keys. */
+char *sweep_row_at(const an_sweep *s, int i, const double *val, const char *status,
+                   const an_run_summary *sum) {
   text t = {0};
   char buf[64], vb[512];
   snprintf(buf, sizeof buf, "%d", i);
   put(&t, buf);
   for (int j = 0; j < s->nvary; j++) {
     const sweep_key *k = &s->vary[j];
-    double x = s->val[(size_t)i * s->nvary + j];
+    double x = val[j];
     put(&t, ",");
     put_field(&t, k->is_range ? cfg_fmt_num(x, vb, sizeof vb)
                               : sweep_node_text(k->list[(int)x], vb, sizeof vb));

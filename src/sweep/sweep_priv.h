@@ -52,4 +52,9 @@ int sweep_design(an_sweep *s, ctx *c);
 /* Text of a scalar or a flow list of scalars into buf. */
 const char *sweep_node_text(const node *v, char *buf, size_t n);
 
+/* The row numbered i with values val of the varied keys (a range's value or a
+ * list's index), after summary sum (NULL: not run, status says why). */
+char *sweep_row_at(const an_sweep *s, int i, const double *val, const char *status,
+                   const an_run_summary *sum);
+
 #endif

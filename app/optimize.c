@@ -1,0 +1,87 @@
+/* `anguilla optimize OPT.yaml [-o OUTDIR] [--jobs J] [--quiet]` (docs/sweeps.md
+ * "Optimisation"): NLopt over the ranges of the varied keys; history.csv and
+ * best.yaml, on which `anguilla run` repeats the best run bit for bit. */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "anguilla.h"
+#include "anguilla/sweep.h"
+#include "sweep.h"
+
+static const char *OPT_HELP =
+    "usage: anguilla optimize OPT.yaml [-o OUTDIR] [--jobs J] [--quiet]\n\n"
+    "  OPT.yaml           base, set, vary (ranges {min, max, scale}), objective\n"
+    "                     {maximize: METRIC} or {minimize: METRIC}, constraints\n"
+    "                     ['METRIC <= VALUE', ...], evaluations, algorithm (cobyla,\n"
+    "                     bobyqa, neldermead, sbplx), seed; docs/sweeps.md\n"
+    "  -o, --out OUTDIR   where the files go (default: out)\n"
+    "  -j, --jobs J       accepted for the sweep's options: the algorithms offered\n"
+    "                     are sequential, one evaluation at a time\n"
+    "  -q, --quiet        print nothing on success\n\n"
+    "files written in OUTDIR: history.csv (one row per evaluation, the columns of\n"
+    "results.csv), best.yaml (the best configuration met by the constraints).\n";
+
+/* `anguilla optimize`. */
+int optimize_command(int argc, char **argv) {
+  const char *path = NULL, *outdir = "out";
+  int quiet = 0;
+  for (int i = 0; i < argc; i++) {
+    const char *a = argv[i];
+    if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+      fputs(OPT_HELP, stdout);
+      return 0;
+    } else if (!strcmp(a, "-o") || !strcmp(a, "--out") || !strcmp(a, "-j") ||
+               !strcmp(a, "--jobs")) {
+      if (i + 1 >= argc) {
+        fprintf(stderr, "anguilla optimize: %s needs a value (anguilla optimize --help)\n", a);
+        return 2;
+      }
+      const char *v = argv[++i];
+      if (a[1] == 'o' || a[2] == 'o') outdir = v;
+      else if (sweep_jobs_arg("optimize", v) < 0) return 2;
+    } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
+      quiet = 1;
+    } else if (a[0] == '-' && a[1]) {
+      fprintf(stderr, "anguilla optimize: unknown option '%s' (anguilla optimize --help)\n", a);
+      return 2;
+    } else if (!path) {
+      path = a;
+    } else {
+      fprintf(stderr, "anguilla optimize: one file only, got '%s' too\n", a);
+      return 2;
+    }
+  }
+  if (!path) {
+    fprintf(stderr, "anguilla optimize: no optimisation file (anguilla optimize --help)\n");
+    return 2;
+  }
+  char err[1024];
+  an_optimize *o = an_optimize_load(path, err, sizeof err);
+  if (!o) {
+    fprintf(stderr, "%s\n", err);
+    return 2;
+  }
+  if (mkdir(outdir, 0777) && errno != EEXIST) {
+    fprintf(stderr, "anguilla optimize: %s: %s\n", outdir, strerror(errno));
+    an_optimize_free(o);
+    return 2;
+  }
+  sweep_catch_signals();
+  double best = 0, t0 = sweep_now();
+  int evals = 0, rc = an_optimize_run(o, outdir, &sweep_stop, &best, &evals, err, sizeof err);
+  if (rc) fprintf(stderr, "anguilla optimize: %s: %s\n", path, err);
+  else if (sweep_stop)
+    fprintf(stderr, "anguilla optimize: %s: stopped by a signal after %d evaluations; best.yaml "
+            "is the best so far\n", path, evals);
+  else if (!quiet)
+    printf("anguilla optimize: %s -> %s/best.yaml\n  best objective %.10g after %d evaluations "
+           "in %.3g s (history in %s/history.csv)\n", path, outdir, best, evals,
+           sweep_now() - t0, outdir);
+  an_optimize_free(o);
+  return rc || sweep_stop ? 1 : 0;
+}
