@@ -19,7 +19,7 @@ TESTS    = $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 MPICC   ?= $(shell command -v mpicc 2>/dev/null)
 MPI_BIN  = $(if $(MPICC),$(BUILD)/anguilla-mpi)
 
-.PHONY: all build mpi test bench bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
+.PHONY: all build mpi test bench bench-sweep bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
 all: build
 build: $(BUILD)/anguilla $(MPI_BIN)
 
@@ -52,8 +52,14 @@ test: $(TESTS) $(BUILD)/anguilla $(MPI_BIN)
 
 $(BUILD)/bench: bench/bench.c $(BUILD)/libanguilla.a
 	$(CC) $(CFLAGS) $< $(BUILD)/libanguilla.a $(LDLIBS) -o $@
-bench: $(BUILD)/bench
+bench: $(BUILD)/bench bench-sweep
 	$(BUILD)/bench
+
+# sweep throughput and scheduler cost (docs/performance.md "Sweeps")
+$(BUILD)/bench_sweep: bench/bench_sweep.c $(BUILD)/libanguilla.a
+	$(CC) $(CFLAGS) $< $(BUILD)/libanguilla.a $(LDLIBS) -o $@
+bench-sweep: $(BUILD)/bench_sweep $(MPI_BIN)
+	$(BUILD)/bench_sweep $(BUILD)/anguilla-mpi
 
 # side by side with MuJoCo (docs/benchmarks.md): installs libmujoco-dev where
 # missing (bench/mujoco/install.sh); the library and its tests never need it
