@@ -5,9 +5,9 @@ CFLAGS  ?= -O3 -g
 # AVX2 where the processor has it (results are the same bits: ISO C mode
 # contracts no FMA and no reduction is reordered)
 ARCH    ?= $(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo -mavx2)
-LAYERS   = engine chain config io run
+LAYERS   = engine chain config io run sweep
 override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS))
-LDLIBS   = -lyaml -lgsl -lgslcblas -lm
+LDLIBS   = -lyaml -lgsl -lgslcblas -lnlopt -lm -pthread
 BUILD   ?= build
 
 LIB_SRC  = $(wildcard $(addsuffix /*.c,$(addprefix src/,$(LAYERS))))
@@ -16,10 +16,12 @@ LIB_HDR  = $(wildcard include/*.h include/anguilla/*.h src/*/*.h)
 APP_SRC  = $(wildcard app/*.c)
 APP_OBJ  = $(patsubst app/%.c,$(BUILD)/obj/app_%.o,$(APP_SRC))
 TESTS    = $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
+MPICC   ?= $(shell command -v mpicc 2>/dev/null)
+MPI_BIN  = $(if $(MPICC),$(BUILD)/anguilla-mpi)
 
-.PHONY: all build test bench bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
+.PHONY: all build mpi test bench bench-sweep bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
 all: build
-build: $(BUILD)/anguilla
+build: $(BUILD)/anguilla $(MPI_BIN)
 
 $(BUILD)/obj/%.o: src/%.c $(LIB_HDR)
 	@mkdir -p $(dir $@)
@@ -35,15 +37,29 @@ $(BUILD)/test_%: tests/test_%.c $(wildcard tests/*.h) $(BUILD)/libanguilla.a
 $(BUILD)/obj:
 	mkdir -p $@
 
+# the MPI variant build/anguilla-mpi (MPI_BIN), only where mpicc is (docs/sweeps.md)
+$(BUILD)/obj/mpi/app_%.o: app/%.c $(LIB_HDR) $(wildcard app/*.h)
+	@mkdir -p $(dir $@)
+	$(MPICC) $(CFLAGS) -DAN_MPI -c $< -o $@
+$(BUILD)/anguilla-mpi: $(patsubst app/%.c,$(BUILD)/obj/mpi/app_%.o,$(APP_SRC)) $(BUILD)/libanguilla.a
+	$(MPICC) $(CFLAGS) $^ $(LDLIBS) -o $@
+mpi: $(BUILD)/anguilla-mpi
+
 # every test program; the CLI tests need build/anguilla
-test: $(TESTS) $(BUILD)/anguilla
-	@fail=0; for t in $(TESTS); do echo "== $$t"; ANGUILLA=$(BUILD)/anguilla $$t || fail=1; done; \
+test: $(TESTS) $(BUILD)/anguilla $(MPI_BIN)
+	@fail=0; for t in $(TESTS); do echo "== $$t"; ANGUILLA=$(BUILD)/anguilla ANGUILLA_MPI=$(MPI_BIN) $$t || fail=1; done; \
 	if [ $$fail -ne 0 ]; then echo "make test: some tests FAILED"; exit 1; fi
 
 $(BUILD)/bench: bench/bench.c $(BUILD)/libanguilla.a
 	$(CC) $(CFLAGS) $< $(BUILD)/libanguilla.a $(LDLIBS) -o $@
-bench: $(BUILD)/bench
+bench: $(BUILD)/bench bench-sweep
 	$(BUILD)/bench
+
+# sweep throughput and scheduler cost (docs/performance.md "Sweeps")
+$(BUILD)/bench_sweep: bench/bench_sweep.c $(BUILD)/libanguilla.a
+	$(CC) $(CFLAGS) $< $(BUILD)/libanguilla.a $(LDLIBS) -o $@
+bench-sweep: $(BUILD)/bench_sweep $(MPI_BIN)
+	$(BUILD)/bench_sweep $(BUILD)/anguilla-mpi
 
 # side by side with MuJoCo (docs/benchmarks.md): installs libmujoco-dev where
 # missing (bench/mujoco/install.sh); the library and its tests never need it
