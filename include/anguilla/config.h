@@ -139,6 +139,7 @@ typedef struct an_config {
     double *snapshots; /* nsnapshots times of the fields [s]; owned */
     int nprobes;     /* -1: automatic, [L/2] */
     double *probes;  /* nprobes abscissas of the torque series [m]; owned */
+    double frames;   /* frames per second of simulated time for the viewer; 0: none */
   } output;
   /* What the loader noted (owned; an_config_copy copies them, an_config_free frees them). */
   int nwarnings;      /* results likely wrong, or input set aside: one line each, */

@@ -22,10 +22,11 @@ typedef enum {
   AN_TAB_FIELDS = 2, /* one row per snapshot and node (continuous) or body (discrete) */
   AN_TAB_JOINTS = 3, /* discrete only: one row per sample and joint */
   AN_TAB_BODY = 4,   /* once, before the first sample: the sections or the bodies */
-  AN_NTAB = 5
+  AN_TAB_FRAMES = 5, /* one row per frame (output.frames) and node or body: the viewer's */
+  AN_NTAB = 6
 } an_table;
 
-/* Name of table k: "head", "torque", "fields", "joints", "body". */
+/* Name of table k: "head", "torque", "fields", "joints", "body", "frames". */
 const char *an_table_name(an_table k);
 
 /* The columns of each table of a run (ncol 0: the run has no such table). */
@@ -86,8 +87,9 @@ struct an_sink {
 
 /* The run files in directory dir (created with its parents): head.csv,
  * torque.csv, fields.csv, joints.csv (discrete), body.csv, config.yaml,
- * summary.json.  Each is written under a hidden temporary name and renamed
- * at the end; the directory is locked (flock) while the run writes, and a
+ * summary.json, and frames.bin when output.frames is set (float32 rows
+ * after a one-line JSON header, README "frames.bin").  Each is written
+ * under a hidden temporary name and renamed at the end; the directory is locked (flock) while the run writes, and a
  * second run into it is refused.  NULL with a message when dir cannot be made. */
 an_sink *an_sink_files(const char *dir, char *err, size_t errlen);
 /* Every table in memory, for the bindings; read with an_sink_memory_table. */

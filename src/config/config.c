@@ -136,6 +136,7 @@ static const key_spec output_keys[] = {
     {"every", V_NUMBER, OFF(output.every), 1, R_POSITIVE, 0, NULL, 0},
     {"snapshots", V_LIST, OFF(output.snapshots), 0, R_ANY, 0, NULL, OFF(output.nsnapshots)},
     {"probes", V_LIST, OFF(output.probes), 0, R_ANY, 0, NULL, OFF(output.nprobes)},
+    {"frames", V_NUMBER, OFF(output.frames), 1, R_NONNEG, 0, NULL, 0},
 };
 
 static const section_spec sections[] = {

@@ -1,11 +1,14 @@
 /* The run files (README "The files"): one CSV per table with a header row,
- * config.yaml and summary.json.  The directory is made with its parents and
+ * config.yaml and summary.json; the frames table (output.frames) goes into
+ * frames.bin, a one-line JSON header then float32 little-endian rows, the
+ * compact file the viewer embeds.  The directory is made with its parents and
  * locked (flock) for the run; every file is written under a hidden temporary
  * name, .NAME.tmp, and renamed into place at the end.  After a write error
  * the temporary files are removed and what the directory held before is
  * left as it was. */
 #include <errno.h>
 #include <fcntl.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,6 +34,7 @@ typedef struct {
 static void file_name(const files_sink *o, int k, char *buf, size_t n) {
   if (k == F_CONFIG) snprintf(buf, n, "config.yaml");
   else if (k == F_SUMMARY) snprintf(buf, n, "summary.json");
+  else if (k == AN_TAB_FRAMES) snprintf(buf, n, "frames.bin");
   else snprintf(buf, n, "%s.csv", an_table_name((an_table)k));
   (void)o;
 }
@@ -83,6 +87,28 @@ static void remove_temps(files_sink *o) {
   }
 }
 
+/* frames.bin's header line: {"format": "anguilla-frames", "version": 1,
+ * "discrete": 0|1, "fps": F, "columns": [...]}; the rows follow it, ncol
+ * float32 each, little-endian, one per frame and node (or body). */
+static void frames_header(FILE *f, const an_run_layout *lay, const an_config *cfg) {
+  fprintf(f, "{\"format\": \"anguilla-frames\", \"version\": 1, \"discrete\": %d, "
+             "\"fps\": %.17g, \"columns\": [", lay->discrete, cfg->output.frames);
+  for (int j = 0; j < lay->ncol[AN_TAB_FRAMES]; j++)
+    fprintf(f, j ? ", \"%s\"" : "\"%s\"", lay->col[AN_TAB_FRAMES][j]);
+  fputs("]}\n", f);
+}
+
+/* Rows as float32 little-endian, whatever the host's byte order. */
+static void frames_rows(FILE *f, int nrow, int ncol, const double *v) {
+  for (long i = 0; i < (long)nrow * ncol; i++) {
+    float x = (float)v[i];
+    uint32_t u;
+    memcpy(&u, &x, sizeof u);
+    unsigned char b[4] = {u & 255u, (u >> 8) & 255u, (u >> 16) & 255u, u >> 24};
+    fwrite(b, 1, 4, f);
+  }
+}
+
 /* Open the temporary files of the tables the run has, write their headers. */
 static int files_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
                        size_t errlen) {
@@ -114,6 +140,10 @@ static int files_begin(an_sink *s, const an_run_layout *lay, const an_config *cf
     }
     if (k >= AN_NTAB) continue;
     o->ncol[k] = lay->ncol[k];
+    if (k == AN_TAB_FRAMES) {
+      frames_header(o->f[k], lay, cfg);
+      continue;
+    }
     for (int j = 0; j < lay->ncol[k]; j++)
       fprintf(o->f[k], j ? ",%s" : "%s", lay->col[k][j]);
     fputc('\n', o->f[k]);
@@ -135,7 +165,8 @@ static int files_rows(an_sink *s, an_table k, int nrow, const double *v, char *e
   FILE *f = o->f[k];
   if (o->failed || !f) goto bad;
   errno = 0;
-  for (int i = 0; i < nrow; i++, v += o->ncol[k]) {
+  if (k == AN_TAB_FRAMES) frames_rows(f, nrow, o->ncol[k], v);
+  for (int i = 0; k != AN_TAB_FRAMES && i < nrow; i++, v += o->ncol[k]) {
     for (int j = 0; j < o->ncol[k]; j++) fprintf(f, j ? ",%.17g" : "%.17g", v[j]);
     fputc('\n', f);
   }

@@ -26,10 +26,13 @@ static double wall_now(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* The output schedule: samples j every, sorted snapshots, t_end. */
+/* The output schedule: samples j every, sorted snapshots, t_end, frames
+ * f / fps (output.frames; none when fps is 0). */
 typedef struct {
   double every, T, tol;
   long long j;          /* next sample index */
+  double fps;           /* frames per second, 0: none */
+  long long f;          /* next frame index */
   int nsnap, isnap;     /* snapshots (sorted, those past T dropped), next one */
   double *snap;
 } schedule;
@@ -57,6 +60,7 @@ static int schedule_init(schedule *s, const an_config *c) {
   s->every = c->output.every;
   s->T = c->numerics.t_end;
   s->tol = 1e-9 * s->every;
+  s->fps = c->output.frames > 0 ? c->output.frames : 0;
   int n = c->output.nsnapshots > 0 ? c->output.nsnapshots : 0;
   s->snap = malloc(sizeof(double) * (size_t)(n + 1));
   if (!s->snap) return -1;
@@ -66,21 +70,31 @@ static int schedule_init(schedule *s, const an_config *c) {
   return 0;
 }
 
+/* Time of the next frame, f / fps; INFINITY when none is left (or none asked). */
+static double frame_time(const schedule *s) {
+  if (s->fps <= 0) return INFINITY;
+  double t = (double)s->f / s->fps;
+  return t <= s->T + s->tol ? t : INFINITY;
+}
+
 /* The next output time and which kinds fall on it; INFINITY when none is left. */
-static double next_output(const schedule *s, int *sample, int *snap) {
+static double next_output(const schedule *s, int *sample, int *snap, int *frame) {
   double ts = sample_left(s) ? sample_time(s, s->j) : INFINITY;
   double tn = s->isnap < s->nsnap ? s->snap[s->isnap] : INFINITY;
-  double te = fmin(ts, tn);
+  double tf = frame_time(s);
+  double te = fmin(fmin(ts, tn), tf);
   *sample = fabs(ts - te) <= s->tol;
   *snap = fabs(tn - te) <= s->tol;
+  *frame = fabs(tf - te) <= s->tol;
   return te;
 }
 
-/* Past the output time just written: the next sample, the snapshots there. */
+/* Past the output time just written: the next sample, the snapshots and the frame there. */
 static void schedule_pop(schedule *s, double te) {
-  int sample, snap;
-  next_output(s, &sample, &snap);
+  int sample, snap, frame;
+  next_output(s, &sample, &snap, &frame);
   if (sample) s->j++;
+  if (frame) s->f++;
   while (s->isnap < s->nsnap && s->snap[s->isnap] <= te + s->tol) s->isnap++;
 }
 
@@ -108,36 +122,47 @@ static void fail(loop *L, an_run_outcome o, const char *why, double t) {
 
 /* Write the outputs due at the main instance's time (those within tol of it). */
 static int emit_due(loop *L, int inst, double t) {
-  int sample, snap;
-  double te = next_output(&L->sch, &sample, &snap);
+  int sample, snap, frame;
+  double te = next_output(&L->sch, &sample, &snap, &frame);
   while (te <= t + L->sch.tol) {
     if (L->sink &&
-        L->sys->ops->emit(L->sys, inst, L->sink, sample, snap, L->err, L->errlen)) {
+        L->sys->ops->emit(L->sys, inst, L->sink, sample, snap, frame, L->err, L->errlen)) {
       L->outcome = AN_RUN_IO;
       snprintf(L->status, sizeof L->status, "failed: %s", L->err);
       return -1;
     }
     schedule_pop(&L->sch, te);
-    te = next_output(&L->sch, &sample, &snap);
+    te = next_output(&L->sch, &sample, &snap, &frame);
   }
   return 0;
 }
 
-/* The outputs strictly before t_grid, reached by the side copy of the state. */
-static int emit_between(loop *L, double t_grid) {
+/* The outputs strictly before t_grid, reached by the side copy of the state
+ * (copied from the main instance first unless it is already on its way,
+ * dopri5's frames). */
+static int emit_between(loop *L, double t_grid, int copy) {
   an_system *s = L->sys;
-  int sample, snap;
-  double te = next_output(&L->sch, &sample, &snap);
+  int sample, snap, frame;
+  double te = next_output(&L->sch, &sample, &snap, &frame);
   while (te < t_grid - 1e-9 * L->c->numerics.dt) {
-    if (s->ops->to_side(s)) { fail(L, AN_RUN_FAILED, "out of memory", s->t[SYS_MAIN]); return -1; }
+    if (copy && s->ops->to_side(s)) { fail(L, AN_RUN_FAILED, "out of memory", s->t[SYS_MAIN]); return -1; }
     an_status st = AN_OK;
     while (!st && s->t[SYS_SIDE] < te) st = s->ops->step(s, SYS_SIDE, te);
     if (!st) st = s->ops->fields(s, SYS_SIDE);
     if (st) { fail(L, AN_RUN_FAILED, an_status_text(st), te); return -1; }
     if (emit_due(L, SYS_SIDE, s->t[SYS_SIDE])) return -1;
-    te = next_output(&L->sch, &sample, &snap);
+    te = next_output(&L->sch, &sample, &snap, &frame);
   }
   return 0;
+}
+
+/* dopri5: the next sample or snapshot, where the main instance's steps land
+ * (the frames are reached by the side instance, so they never move a step). */
+static double next_landing(const schedule *s) {
+  schedule t = *s;
+  t.fps = 0;
+  int sample, snap, frame;
+  return next_output(&t, &sample, &snap, &frame);
 }
 
 /* After a step: the fields, the metrics, the closure bound, the checks. */
@@ -185,17 +210,20 @@ static void time_loop(loop *L) {
       return;
     }
     double tg;
+    int side = 0; /* dopri5: a frame may fall inside this step, reached from its start */
     if (s->adaptive) {
-      int sample, snap;
-      tg = fmin(next_output(&L->sch, &sample, &snap), T);
+      tg = fmin(next_landing(&L->sch), T);
+      side = frame_time(&L->sch) < tg - L->sch.tol;
+      if (side && s->ops->to_side(s)) { fail(L, AN_RUN_FAILED, "out of memory", s->t[SYS_MAIN]); return; }
     } else {
       tg = (double)k * dt;
       if (tg > T - 1e-9 * dt) tg = T;
-      if (emit_between(L, tg)) return;
+      if (emit_between(L, tg, 1)) return;
     }
     an_status st = s->ops->step(s, SYS_MAIN, tg);
     while (!st && !s->adaptive && s->t[SYS_MAIN] < tg) st = s->ops->step(s, SYS_MAIN, tg);
     if (st) { fail(L, AN_RUN_FAILED, an_status_text(st), s->t[SYS_MAIN]); return; }
+    if (side && emit_between(L, s->t[SYS_MAIN], 0)) return;
     if (after_step(L) || emit_due(L, SYS_MAIN, s->t[SYS_MAIN])) return;
     if (L->opt && L->opt->progress) L->opt->progress(L->opt->progress_user, s->t[SYS_MAIN], T);
   }
@@ -280,7 +308,8 @@ void an_run_summary_free(an_run_summary *s) {
 
 /* Name of a table. */
 const char *an_table_name(an_table k) {
-  static const char *const names[AN_NTAB] = {"head", "torque", "fields", "joints", "body"};
+  static const char *const names[AN_NTAB] = {"head", "torque", "fields", "joints", "body",
+                                             "frames"};
   return k >= 0 && k < AN_NTAB ? names[k] : "?";
 }
 

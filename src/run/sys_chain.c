@@ -22,7 +22,13 @@ static const char *const FIELDS_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "q
                                           "n2", "n3", "M1", "M2", "M3", "body"};
 static const char *const BODY_COLS[] = {"body", "X",  "length", "mass", "cx",
                                         "cy",   "cz", "I1",     "I2",   "I3"};
+/* frames.bin (output.frames): the bodies' place (proximal end) and the
+ * viewer's colours: the joint's torque, |n| and power tau . nu [W] (0 at the
+ * head); the body's length and semi-axes b, c at its proximal end */
+static const char *const FRAMES_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "qx", "qy", "qz",
+                                          "M1", "M2", "M3", "n",  "p",  "length", "b", "c"};
 #define NCOL(a) ((int)(sizeof a / sizeof a[0]))
+static const double zero[3] = {0, 0, 0}; /* no joint at the nose */
 
 typedef struct {
   an_system s;
@@ -40,7 +46,6 @@ static void put(double **p, const double *x, int n) {
 
 /* The columns of the discrete run's tables. */
 static void layout(const an_system *s, an_run_layout *lay) {
-  (void)s;
   memset(lay, 0, sizeof *lay);
   lay->discrete = 1;
   lay->ncol[AN_TAB_HEAD] = NCOL(HEAD_COLS);
@@ -53,6 +58,10 @@ static void layout(const an_system *s, an_run_layout *lay) {
   lay->col[AN_TAB_FIELDS] = FIELDS_COLS;
   lay->ncol[AN_TAB_BODY] = NCOL(BODY_COLS);
   lay->col[AN_TAB_BODY] = BODY_COLS;
+  if (s->cfg->output.frames > 0) {
+    lay->ncol[AN_TAB_FRAMES] = NCOL(FRAMES_COLS);
+    lay->col[AN_TAB_FRAMES] = FRAMES_COLS;
+  }
 }
 
 /* body.csv: one row per body, its span and rigid mass properties. */
@@ -148,7 +157,8 @@ static int to_side(an_system *s) {
 }
 
 /* The rows of instance i at its current state. */
-static int emit(an_system *s, int i, an_sink *k, int sample, int snap, char *err, size_t n) {
+static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame, char *err,
+                size_t n) {
   chain_sys *c = (chain_sys *)s;
   const an_chain *ch = c->ch;
   const an_chain_data *cd = c->cd[i];
@@ -183,7 +193,6 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, char *err
   }
   if (snap)
     for (int j = 0; j <= ch->n; j++) {
-      static const double zero[3] = {0, 0, 0}; /* no joint at the nose */
       double q[4], ve[3], we[3], *r = s->row;
       const double *R = cd->R + 9 * j;
       an_mat2quat(R, q);
@@ -199,6 +208,24 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, char *err
       put(&r, j ? cd->Mj + 3 * j : zero, 3);
       *r = j;
       if (k->rows(k, AN_TAB_FIELDS, 1, s->row, err, n)) return -1;
+    }
+  if (frame)
+    for (int j = 0; j <= ch->n; j++) {
+      double q[4], np = 0, p = 0, *r = s->row;
+      const double *M = j ? cd->Mj + 3 * j : zero, *nj = j ? cd->nj + 3 * j : zero;
+      an_mat2quat(cd->R + 9 * j, q);
+      np = sqrt(nj[0] * nj[0] + nj[1] * nj[1] + nj[2] * nj[2]);
+      for (int a = 0; j && a < ch->nd; a++) p += cd->tau[3 * j + a] * cd->nu[3 * j + a];
+      put(&r, &cd->t, 1);
+      put(&r, ch->X + j, 1);
+      put(&r, cd->r + 3 * j, 3);
+      put(&r, q, 4);
+      put(&r, M, 3);
+      put(&r, &np, 1);
+      put(&r, &p, 1);
+      const double shape[] = {ch->len[j], c->bb[j], c->cb[j]};
+      put(&r, shape, 3);
+      if (k->rows(k, AN_TAB_FRAMES, 1, s->row, err, n)) return -1;
     }
   return 0;
 }

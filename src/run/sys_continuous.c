@@ -19,6 +19,10 @@ static const char *const FIELDS_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "q
 static const char *const BODY_COLS[] = {"X",    "b",    "c",    "rhoA", "rhoJ1",
                                         "rhoJ2", "rhoJ3", "Cld1", "Cld2", "Cld3",
                                         "Clm2", "Clm3", "Cad1", "Cam1"};
+/* frames.bin (output.frames): the sections' place and the viewer's colours,
+ * |n| and the local power M . dK_d/dt [W/m] */
+static const char *const FRAMES_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "qx",
+                                          "qy", "qz", "M1", "M2", "M3", "n",  "p"};
 #define NCOL(a) ((int)(sizeof a / sizeof a[0]))
 
 typedef struct {
@@ -35,7 +39,6 @@ static void put(double **p, const double *x, int n) {
 
 /* The columns of the continuous run's tables. */
 static void layout(const an_system *s, an_run_layout *lay) {
-  (void)s;
   memset(lay, 0, sizeof *lay);
   lay->ncol[AN_TAB_HEAD] = NCOL(HEAD_COLS);
   lay->col[AN_TAB_HEAD] = HEAD_COLS;
@@ -45,6 +48,10 @@ static void layout(const an_system *s, an_run_layout *lay) {
   lay->col[AN_TAB_FIELDS] = FIELDS_COLS;
   lay->ncol[AN_TAB_BODY] = NCOL(BODY_COLS);
   lay->col[AN_TAB_BODY] = BODY_COLS;
+  if (s->cfg->output.frames > 0) {
+    lay->ncol[AN_TAB_FRAMES] = NCOL(FRAMES_COLS);
+    lay->col[AN_TAB_FRAMES] = FRAMES_COLS;
+  }
 }
 
 /* body.csv: the sections and fluid coefficients at the nodes. */
@@ -107,7 +114,8 @@ static int to_side(an_system *s) {
 }
 
 /* The rows of instance i at its current state (after fields). */
-static int emit(an_system *s, int i, an_sink *k, int sample, int snap, char *err, size_t n) {
+static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame, char *err,
+                size_t n) {
   continuous *c = (continuous *)s;
   const an_model *m = c->m;
   an_data *d = c->d[i];
@@ -153,6 +161,22 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, char *err
       put(&r, d->M + 3 * j, 3);
       put(&r, K, 3);
       if (k->rows(k, AN_TAB_FIELDS, 1, s->row, err, n)) return -1;
+    }
+  if (frame)
+    for (int j = 0; j < m->nnode; j++) {
+      double K[3], Kd[3], Kdd[3], *r = s->row;
+      const double *M = d->M + 3 * j, *nj = d->n + 3 * j;
+      an_gait_point(m, d->work, 2 * j, d->t, K, Kd, Kdd);
+      double np = sqrt(nj[0] * nj[0] + nj[1] * nj[1] + nj[2] * nj[2]);
+      double p = M[0] * Kd[0] + M[1] * Kd[1] + M[2] * Kd[2];
+      put(&r, &d->t, 1);
+      put(&r, m->X + 2 * j, 1);
+      put(&r, d->r + 3 * j, 3);
+      put(&r, d->q + 4 * j, 4);
+      put(&r, M, 3);
+      put(&r, &np, 1);
+      put(&r, &p, 1);
+      if (k->rows(k, AN_TAB_FRAMES, 1, s->row, err, n)) return -1;
     }
   return 0;
 }

@@ -24,8 +24,10 @@ typedef struct {
   an_status (*fields)(an_system *s, int i);
   /* copy the state of the main instance into the side one (allocated on first use) */
   int (*to_side)(an_system *s);
-  /* rows of instance i: head, torque, joints when sample, fields when snap */
-  int (*emit)(an_system *s, int i, an_sink *k, int sample, int snap, char *err, size_t n);
+  /* rows of instance i: head, torque, joints when sample, fields when snap,
+   * frames when frame */
+  int (*emit)(an_system *s, int i, an_sink *k, int sample, int snap, int frame, char *err,
+              size_t n);
   /* the metrics sample of the main instance */
   void (*metrics)(an_system *s, an_metrics *a);
   /* warnings of the main instance's current state (interpenetration) */
