@@ -28,8 +28,18 @@ $(BUILD)/obj/app_%.o: app/%.c $(LIB_HDR) $(wildcard app/*.h) | $(BUILD)/obj
 	$(CC) $(CFLAGS) -c $< -o $@
 $(BUILD)/libanguilla.a: $(LIB_OBJ)
 	ar rcs $@ $^
-$(BUILD)/anguilla: $(APP_OBJ) $(BUILD)/libanguilla.a
-	$(CC) $(CFLAGS) $(APP_OBJ) $(BUILD)/libanguilla.a $(LDLIBS) -o $@
+$(BUILD)/anguilla: $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a
+	$(CC) $(CFLAGS) $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(LDLIBS) -o $@
+# anguilla view's page: viewer/ and three.js (Debian's libjs-three) as C arrays
+THREE_DIR ?= /usr/share/javascript/three
+VIEW_ASSETS = view_page_html viewer/page.html view_app_js viewer/view.js \
+  view_capture_py viewer/capture.py view_three_js $(THREE_DIR)/build/three.min.js \
+  view_orbit_js $(THREE_DIR)/examples/js/controls/OrbitControls.js
+$(BUILD)/obj/view_assets.c: viewer/embed.sh $(wildcard viewer/*.html viewer/*.js viewer/*.py \
+  $(THREE_DIR)/build/three.min.js $(THREE_DIR)/examples/js/controls/OrbitControls.js) | $(BUILD)/obj
+	sh viewer/embed.sh $@ $(VIEW_ASSETS)
+$(BUILD)/obj/view_assets.o: $(BUILD)/obj/view_assets.c
+	$(CC) -c $< -o $@
 $(BUILD)/test_%: tests/test_%.c $(wildcard tests/*.h) $(BUILD)/libanguilla.a
 	$(CC) $(CFLAGS) $< $(BUILD)/libanguilla.a $(LDLIBS) -lcmocka -pthread -o $@
 $(BUILD)/obj:

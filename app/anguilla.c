@@ -11,10 +11,12 @@
 #include "anguilla.h"
 #include "coefficients.h"
 #include "plot.h"
+#include "view.h"
 
 static const char *USAGE =
-    "usage: anguilla run CONFIG.yaml [-o OUTDIR] [--set KEY=VALUE]... [--plot] [--quiet]\n"
+    "usage: anguilla run CONFIG.yaml [-o OUTDIR] [--set KEY=VALUE]... [--plot] [--view] [--quiet]\n"
     "       anguilla plot OUTDIR [-o FIGDIR] [--quiet]\n"
+    "       anguilla view OUTDIR [-o FILE.html] [--video FILE.mp4] [--fps N] [--size WxH]\n"
     "       anguilla coefficients CONFIG.yaml [-o OUTDIR] [--set KEY=VALUE]... [--speed V]\n"
     "       anguilla --help | --version\n";
 
@@ -25,6 +27,7 @@ static const char *HELP =
     "commands:\n"
     "  run     simulate a configuration: head motion, body fields, control torques\n"
     "  plot    draw the PNG figures of a run's files (gnuplot)\n"
+    "  view    a 3-D page of a run in the browser (three.js), videos (Chromium, ffmpeg)\n"
     "  coefficients  drag and lift of the rigid body against the angle of attack\n\n"
     "`anguilla run --help`, `anguilla plot --help` for the options.  Exit status:\n"
     "0 done, 1 numerical failure or stopped by SIGINT/SIGTERM (files kept up to\n"
@@ -32,7 +35,7 @@ static const char *HELP =
     "or no working gnuplot).\n";
 
 static const char *RUN_HELP =
-    "usage: anguilla run CONFIG.yaml [-o OUTDIR] [--set KEY=VALUE]... [--plot] [--quiet]\n\n"
+    "usage: anguilla run CONFIG.yaml [-o OUTDIR] [--set KEY=VALUE]... [--plot] [--view] [--quiet]\n\n"
     "  CONFIG.yaml        the configuration (sections body, fluid, gait, initial,\n"
     "                     numerics, output; README.md lists every key)\n"
     "  -o, --out OUTDIR   where the files go (default: out)\n"
@@ -40,6 +43,8 @@ static const char *RUN_HELP =
     "                     e.g. --set gait.type=turning --set initial.velocity=[0.5,0,0]\n"
     "  --plot             then draw the PNG figures into OUTDIR, as `anguilla plot\n"
     "                     OUTDIR` (needs gnuplot; checked before the run)\n"
+    "  --view             write frames.bin (output.frames, 25 per second unless set)\n"
+    "                     and then OUTDIR/view.html, as `anguilla view OUTDIR`\n"
     "  -q, --quiet        print nothing on success\n\n"
     "files written in OUTDIR: head.csv, fields.csv, torque.csv, body.csv,\n"
     "config.yaml (the resolved configuration), summary.json.\n";
@@ -159,7 +164,7 @@ static void print_report(const char *cfg_path, const char *outdir, const an_run_
 static int cmd_run(int argc, char **argv) {
   const char *cfg_path = NULL, *outdir = "out";
   char **sets = calloc((size_t)argc + 1, sizeof(char *));
-  int nset = 0, quiet = 0, plot = 0;
+  int nset = 0, quiet = 0, plot = 0, view = 0;
   for (int i = 0; i < argc; i++) {
     const char *a = argv[i];
     if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -180,6 +185,8 @@ static int cmd_run(int argc, char **argv) {
       quiet = 1;
     } else if (!strcmp(a, "--plot")) {
       plot = 1;
+    } else if (!strcmp(a, "--view")) {
+      view = 1;
     } else if (a[0] == '-' && a[1]) {
       fprintf(stderr, "anguilla run: unknown option '%s' (anguilla run --help)\n", a);
       free(sets);
@@ -211,6 +218,7 @@ static int cmd_run(int argc, char **argv) {
     return 2;
   }
   free(sets);
+  if (view && !(cfg.output.frames > 0)) cfg.output.frames = VIEW_DEFAULT_FPS;
   an_config_resolve(&cfg);
   an_sink *sink = an_sink_files(outdir, err, sizeof err);
   if (!sink) {
@@ -243,6 +251,10 @@ static int cmd_run(int argc, char **argv) {
     int prc = plot_run_dir(outdir, NULL, quiet);
     if (!rc) rc = prc;
   }
+  if (view && sum.outcome != AN_RUN_IO) { /* an interrupted run's too: up to its last frame */
+    int vrc = view_make_page(outdir, NULL, quiet);
+    if (!rc) rc = vrc;
+  }
   return rc;
 }
 
@@ -262,6 +274,7 @@ int main(int argc, char **argv) {
   }
   if (!strcmp(argv[1], "run")) return cmd_run(argc - 2, argv + 2);
   if (!strcmp(argv[1], "plot")) return plot_command(argc - 2, argv + 2);
+  if (!strcmp(argv[1], "view")) return view_command(argc - 2, argv + 2);
   if (!strcmp(argv[1], "coefficients")) return coefficients_command(argc - 2, argv + 2);
   fprintf(stderr, "anguilla: unknown command '%s' (anguilla --help)\n", argv[1]);
   return 2;
