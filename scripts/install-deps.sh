@@ -4,6 +4,9 @@
 # libFuzzer runtime, valgrind; make sanitize needs only gcc).
 set -e
 PKGS="build-essential pkg-config libyaml-dev libgsl-dev libcmocka-dev gnuplot-nox"
+# anguilla view: three.js (vendored into the page at build time), its browser
+# tests and videos (headless Chromium driven by selenium, ffmpeg)
+PKGS="$PKGS libjs-three chromium chromium-driver python3-selenium ffmpeg"
 if [ "${1:-}" = "--reliability" ]; then PKGS="$PKGS clang libclang-rt-dev valgrind"; fi
 missing=""
 for p in $PKGS; do

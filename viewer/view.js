@@ -366,7 +366,12 @@
     setTime: function (t) { setPlaying(false); state.t = t; show(frameAt(t)); return times[state.frame]; },
     setField: setField, setCamera: function (v) { setCamera(v); show(state.frame); },
     play: function (speed) { if (speed) state.speed = speed; setPlaying(true); },
-    pause: function () { setPlaying(false); }
+    pause: function () { setPlaying(false); },
+    /* where node i of frame f is on the screen, CSS pixels from the top left */
+    project: function (f, i) {
+      var v = new THREE.Vector3(at(f, i, col.x), at(f, i, col.y), at(f, i, col.z)).project(camera);
+      return [(v.x + 1) / 2 * window.innerWidth, (1 - v.y) / 2 * window.innerHeight];
+    }
   };
   document.documentElement.setAttribute('data-ready', '1');
 })();

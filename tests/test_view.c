@@ -1,0 +1,351 @@
+/* The viewer's frames (output.frames, frames.bin) and `anguilla view`: frames
+ * at the exact times k/F that never move the trajectory (RK4 and dopri5,
+ * continuous and discrete), their values those of the fields, frames.bin's
+ * header and float32 rows, an interrupted run's frames up to its last step,
+ * bad input; then the page in a real browser (tests/view/browser_test.py,
+ * skipped with a message where chromium is absent). */
+#define _XOPEN_SOURCE 700
+#include <math.h>
+
+#define SCRATCH_PREFIX "/tmp/anguilla_view_XXXXXX"
+#include "clitest.h"
+
+/* The paper's gait g at 21 nodes over t_end, samples every 0.05 s, one
+ * snapshot at snap (none when < 0), fps frames per second (0: none). */
+static an_config frames_run(an_gait_kind g, double t_end, double snap, double fps) {
+  an_config c = tu_paper(g);
+  c.numerics.nodes = 21;
+  c.numerics.t_end = t_end;
+  c.output.every = 0.05;
+  c.output.nsnapshots = snap >= 0;
+  c.output.snapshots = malloc(sizeof(double));
+  c.output.snapshots[0] = snap;
+  c.output.frames = fps;
+  an_config_resolve(&c);
+  return c;
+}
+
+/* Run cfg into a new memory sink (options opt); asserts the exit status rc. */
+static an_sink *run_mem(const an_config *cfg, const an_run_options *opt, int rc,
+                        an_run_summary *sum) {
+  an_sink *k = an_sink_memory();
+  assert_non_null(k);
+  char err[512];
+  int got = an_run(cfg, k, opt, sum, err, sizeof err);
+  if (got != rc) fail_msg("an_run: %d, expected %d (%s)", got, rc, err);
+  return k;
+}
+
+/* Run the binary with args (NULL-ended), stdout and stderr captured. */
+static rn_result run_anguilla(const char *const *args) {
+  const char *v[MAX_ARGS] = {binary()};
+  for (int i = 0; args[i] && i + 2 < MAX_ARGS; i++) v[i + 1] = args[i];
+  rn_cmd c = {.argv = v};
+  return rn_run(&c);
+}
+
+/* Number of lines of text. */
+static int lines(const char *t) {
+  int n = 0;
+  for (; t && *t; t++) n += *t == '\n';
+  return n;
+}
+
+/* Assert that table tab of a and b holds the same rows to the bit. */
+static void assert_same_table(const an_sink *a, const an_sink *b, an_table tab) {
+  int na, nb, ca, cb;
+  const double *x = an_sink_memory_table(a, tab, &na, &ca, NULL);
+  const double *y = an_sink_memory_table(b, tab, &nb, &cb, NULL);
+  assert_true(x && y && na == nb && ca == cb && na > 0);
+  for (size_t i = 0; i < (size_t)na * ca; i++)
+    if (x[i] != y[i])
+      fail_msg("%s row %zu column %zu: %.17g != %.17g", an_table_name(tab), i / ca, i % ca,
+               x[i], y[i]);
+}
+
+/* Index of column name in cols (fails when absent). */
+static int col_of(const char *const *cols, int nc, const char *name) {
+  for (int j = 0; j < nc; j++)
+    if (!strcmp(cols[j], name)) return j;
+  fail_msg("no column %s", name);
+  return -1;
+}
+
+/* The frames table: nf frames of nn rows each, times f / fps; the
+ * rows per frame into *nn. */
+static const double *check_frame_times(const an_sink *k, double fps, int nf, int *nn, int *nc,
+                                       const char *const **cols) {
+  int nr;
+  const double *v = an_sink_memory_table(k, AN_TAB_FRAMES, &nr, nc, cols);
+  assert_non_null(v);
+  assert_true(nr % nf == 0);
+  *nn = nr / nf;
+  for (int f = 0; f < nf; f++)
+    for (int i = 0; i < *nn; i++)
+      if (fabs(v[(size_t)(f * *nn + i) * *nc] - f / fps) > 1e-12) /* the grid's t when on it */
+        fail_msg("frame %d: t = %.17g, expected %d/%g", f, v[(size_t)(f * *nn + i) * *nc], f, fps);
+  return v;
+}
+
+/* Assert that the frame rows at time t equal the fields rows there: x..qz,
+ * M1..M3, and n = |(n1, n2, n3)|. */
+static void assert_frame_is_snapshot(const an_sink *k, double t) {
+  int nr, nc, fr, fc;
+  const char *const *cols, *const *fcols;
+  const double *v = an_sink_memory_table(k, AN_TAB_FIELDS, &nr, &nc, &cols);
+  const double *w = an_sink_memory_table(k, AN_TAB_FRAMES, &fr, &fc, &fcols);
+  int seen = 0;
+  for (int i = 0; i < nr; i++) {
+    const double *a = v + (size_t)i * nc;
+    if (a[0] != t) continue;
+    const double *b = NULL;
+    for (int j = 0; j < fr && !b; j++)
+      if (w[(size_t)j * fc] == t && w[(size_t)j * fc + 1] == a[1]) b = w + (size_t)j * fc;
+    assert_non_null(b);
+    static const char *const same[] = {"x", "y", "z", "qw", "qx", "qy", "qz", "M1", "M2", "M3"};
+    for (int c = 0; c < 10; c++)
+      assert_true(a[col_of(cols, nc, same[c])] == b[col_of(fcols, fc, same[c])]);
+    const double *n = a + col_of(cols, nc, "n1");
+    assert_true(fabs(b[col_of(fcols, fc, "n")] - tu_norm3(n)) <= 1e-12 * (1 + tu_norm3(n)));
+    seen++;
+  }
+  assert_true(seen > 0);
+}
+
+/* Frames at 30 per second over a grid of 0.02 s (most of them off it): the
+ * head, torque and fields tables equal to the bit those of the run without
+ * frames; frame times exactly k/30, one row per node; the frame at 1 s (a
+ * snapshot) is the snapshot's values; a frame off the grid, 1/30 s, has the
+ * head where a run sampled at 1/30 s puts it. */
+static void test_frames_continuous(void **state) {
+  (void)state;
+  an_config a = frames_run(AN_GAIT_SPIRAL, 1.2, 1.0, 0), b = frames_run(AN_GAIT_SPIRAL, 1.2, 1.0, 30);
+  an_run_summary sa, sb;
+  an_sink *ka = run_mem(&a, NULL, 0, &sa), *kb = run_mem(&b, NULL, 0, &sb);
+  assert_null(an_sink_memory_table(ka, AN_TAB_FRAMES, NULL, NULL, NULL));
+  assert_same_table(ka, kb, AN_TAB_HEAD);
+  assert_same_table(ka, kb, AN_TAB_TORQUE);
+  assert_same_table(ka, kb, AN_TAB_FIELDS);
+  assert_true(sa.metrics.power_mean == sb.metrics.power_mean);
+  int nn, nc;
+  const char *const *cols;
+  const double *v = check_frame_times(kb, 30, 37, &nn, &nc, &cols);
+  assert_int_equal(nn, 21);
+  assert_frame_is_snapshot(kb, 1.0);
+  /* off the grid: the head (node 0) against a run sampled every 1/30 s */
+  an_config c = frames_run(AN_GAIT_SPIRAL, 0.1, -1, 0);
+  c.output.every = 1.0 / 30;
+  an_run_summary sc;
+  an_sink *kc = run_mem(&c, NULL, 0, &sc);
+  int nr, hc;
+  const double *h = an_sink_memory_table(kc, AN_TAB_HEAD, &nr, &hc, NULL);
+  assert_true(h[hc] == 1.0 / 30);
+  const double *r = v + (size_t)1 * nn * nc; /* frame 1, node 0 */
+  assert_true(r[1] == 0);
+  for (int k = 0; k < 3; k++)
+    if (fabs(r[2 + k] - h[hc + 1 + k]) > 1e-12)
+      fail_msg("frame at 1/30 s: head %d at %.17g, sample %.17g", k, r[2 + k], h[hc + 1 + k]);
+  for (an_sink *k[] = {ka, kb, kc}, **p = k; p < k + 3; p++) an_sink_free(*p);
+  an_run_summary_free(&sa), an_run_summary_free(&sb), an_run_summary_free(&sc);
+  an_config_free(&a), an_config_free(&b), an_config_free(&c);
+}
+
+/* dopri5 lands its steps on the samples and snapshots, not on the frames:
+ * the head table with frames equals the one without to the bit. */
+static void test_frames_dopri5(void **state) {
+  (void)state;
+  an_config a = frames_run(AN_GAIT_TURNING, 0.6, -1, 0), b = frames_run(AN_GAIT_TURNING, 0.6, -1, 25);
+  a.numerics.integrator = b.numerics.integrator = AN_INT_DOPRI5;
+  an_run_summary sa, sb;
+  an_sink *ka = run_mem(&a, NULL, 0, &sa), *kb = run_mem(&b, NULL, 0, &sb);
+  assert_same_table(ka, kb, AN_TAB_HEAD);
+  assert_int_equal(sa.steps, sb.steps);
+  int nn, nc;
+  const char *const *cols;
+  check_frame_times(kb, 25, 16, &nn, &nc, &cols);
+  an_sink_free(ka), an_sink_free(kb);
+  an_run_summary_free(&sa), an_run_summary_free(&sb);
+  an_config_free(&a), an_config_free(&b);
+}
+
+/* The chain: the head and joints tables unchanged by the frames, one row per
+ * body, the snapshot's values at a frame on it, the power tau . nu of the
+ * joints table at a sample time. */
+static void test_frames_discrete(void **state) {
+  (void)state;
+  an_config a = frames_run(AN_GAIT_PROPULSION, 0.5, 0.4, 0), b = frames_run(AN_GAIT_PROPULSION, 0.5, 0.4, 10);
+  a.body.discretization = b.body.discretization = 1;
+  a.body.vertebrae = b.body.vertebrae = 6;
+  an_run_summary sa, sb;
+  an_sink *ka = run_mem(&a, NULL, 0, &sa), *kb = run_mem(&b, NULL, 0, &sb);
+  assert_same_table(ka, kb, AN_TAB_HEAD);
+  assert_same_table(ka, kb, AN_TAB_JOINTS);
+  int nn, nc;
+  const char *const *cols;
+  const double *v = check_frame_times(kb, 10, 6, &nn, &nc, &cols);
+  assert_int_equal(nn, 7);
+  assert_frame_is_snapshot(kb, 0.4);
+  int nr, jc;
+  const char *const *jcols;
+  const double *jt = an_sink_memory_table(kb, AN_TAB_JOINTS, &nr, &jc, &jcols);
+  int p = col_of(cols, nc, "p"), nu = col_of(jcols, jc, "nu1"), tau = col_of(jcols, jc, "tau1");
+  int seen = 0;
+  for (int i = 0; i < nr; i++) {
+    const double *r = jt + (size_t)i * jc;
+    if (r[0] != 0.2) continue;
+    int j = (int)r[1];
+    double P = 0;
+    for (int k = 0; k < 3; k++) P += r[tau + k] * r[nu + k];
+    const double *fr = v + (size_t)(2 * nn + j) * nc; /* frame 2: t = 0.2 */
+    assert_true(fr[0] == 0.2 && fabs(fr[p] - P) <= 1e-12 * (1 + fabs(P)));
+    seen++;
+  }
+  assert_int_equal(seen, 6);
+  assert_true(v[(size_t)(2 * nn) * nc + p] == 0); /* no joint at the head */
+  an_sink_free(ka), an_sink_free(kb);
+  an_run_summary_free(&sa), an_run_summary_free(&sb);
+  an_config_free(&a), an_config_free(&b);
+}
+
+/* The frames.bin of a run: one JSON header line naming the columns, then
+ * every row of the memory sink as float32 little-endian; no frames.bin
+ * without output.frames. */
+static void test_frames_file(void **state) {
+  fx *f = *state;
+  an_config c = frames_run(AN_GAIT_PROPULSION, 0.3, -1, 20);
+  char err[512], dir[PATH_LEN], p[PATH_LEN];
+  in_dir(f, "run", dir);
+  an_sink *fs = an_sink_files(dir, err, sizeof err);
+  an_run_summary s, sm;
+  assert_int_equal(an_run(&c, fs, NULL, &s, err, sizeof err), 0);
+  an_sink *km = run_mem(&c, NULL, 0, &sm);
+  int nr, nc;
+  const double *v = an_sink_memory_table(km, AN_TAB_FRAMES, &nr, &nc, NULL);
+  size_t len;
+  char *b = slurp(path_join(p, dir, "frames.bin"), &len);
+  char *nl = memchr(b, '\n', len);
+  assert_non_null(nl);
+  *nl = 0;
+  assert_non_null(strstr(b, "\"format\": \"anguilla-frames\""));
+  assert_non_null(strstr(b, "\"fps\": 20,"));
+  assert_non_null(strstr(b, "\"columns\": [\"t\", \"X\", \"x\", \"y\", \"z\", \"qw\", \"qx\", "
+                           "\"qy\", \"qz\", \"M1\", \"M2\", \"M3\", \"n\", \"p\"]"));
+  const unsigned char *d = (const unsigned char *)nl + 1;
+  assert_int_equal(len - (size_t)(nl + 1 - b), (size_t)nr * nc * 4);
+  assert_int_equal(nr, 7 * 21);
+  for (size_t i = 0; i < (size_t)nr * nc; i++) {
+    uint32_t u = d[4 * i] | d[4 * i + 1] << 8 | d[4 * i + 2] << 16 | (uint32_t)d[4 * i + 3] << 24;
+    float x;
+    memcpy(&x, &u, 4);
+    if (x != (float)v[i]) fail_msg("value %zu: %.9g != %.9g", i, x, (float)v[i]);
+  }
+  free(b);
+  an_sink_free(fs), an_sink_free(km);
+  an_run_summary_free(&s), an_run_summary_free(&sm);
+  c.output.frames = 0;
+  in_dir(f, "none", dir);
+  fs = an_sink_files(dir, err, sizeof err);
+  assert_int_equal(an_run(&c, fs, NULL, &s, err, sizeof err), 0);
+  assert_false(exists(path_join(p, dir, "frames.bin")));
+  an_sink_free(fs);
+  an_run_summary_free(&s);
+  an_config_free(&c);
+}
+
+/* Progress callback: raise the stop flag once t reaches 0.5 s. */
+static void stop_at_half(void *user, double t, double t_end) {
+  (void)t_end;
+  if (t >= 0.5) *(volatile sig_atomic_t *)user = SIGINT;
+}
+
+/* A run stopped at 0.5 s of 2: its frames go up to the last step, whole,
+ * in frames.bin; `anguilla view` makes its page. */
+static void test_interrupted(void **state) {
+  fx *f = *state;
+  an_config c = frames_run(AN_GAIT_PROPULSION, 2, -1, 25);
+  volatile sig_atomic_t stop = 0;
+  an_run_options opt = {&stop, stop_at_half, (void *)&stop};
+  char err[512], dir[PATH_LEN], p[PATH_LEN];
+  in_dir(f, "run", dir);
+  an_sink *fs = an_sink_files(dir, err, sizeof err);
+  an_run_summary s;
+  assert_int_equal(an_run(&c, fs, &opt, &s, err, sizeof err), 1);
+  assert_int_equal(s.outcome, AN_RUN_INTERRUPTED);
+  assert_true(fabs(s.t - 0.5) < 1e-9);
+  size_t len;
+  char *b = slurp(path_join(p, dir, "frames.bin"), &len);
+  char *nl = memchr(b, '\n', len);
+  size_t nrow = (len - (size_t)(nl + 1 - b)) / (14 * 4);
+  assert_int_equal(nrow, 13 * 21); /* frames 0, 0.04, ..., 0.48 */
+  free(b);
+  an_sink_free(fs);
+  an_run_summary_free(&s);
+  an_config_free(&c);
+  const char *argv[] = {"view", dir, "--quiet", NULL};
+  rn_result r = run_anguilla(argv);
+  assert_int_equal(rn_exit_code(&r, "anguilla view"), 0);
+  rn_free(&r);
+  char *page = slurp(path_join(p, dir, "view.html"), &len);
+  assert_non_null(strstr(page, "window.ANGUILLA_DATA"));
+  assert_non_null(strstr(page, "interrupted by SIGINT"));
+  free(page);
+}
+
+/* Bad input: output.frames < 0 is refused at its key (exit 2); a directory
+ * without frames.bin, a bad --size: exit 2, one line, no page written. */
+static void test_bad_input(void **state) {
+  fx *f = *state;
+  char dir[PATH_LEN], p[PATH_LEN];
+  in_dir(f, "out", dir);
+  const char *a1[] = {"run", "examples/spiral.yaml", "-o", dir, "--set", "output.frames=-1", NULL};
+  rn_result r = run_anguilla(a1);
+  assert_int_equal(rn_exit_code(&r, "run"), 2);
+  assert_non_null(strstr(r.err, "output.frames"));
+  assert_false(exists(dir));
+  rn_free(&r);
+  mkdir(dir, 0777);
+  const char *a2[] = {"view", dir, NULL};
+  r = run_anguilla(a2);
+  assert_int_equal(rn_exit_code(&r, "view"), 2);
+  assert_non_null(strstr(r.err, "frames.bin: no frames"));
+  assert_int_equal(lines(r.err), 1);
+  assert_false(exists(path_join(p, dir, "view.html")));
+  rn_free(&r);
+  const char *a3[] = {"view", dir, "--video", "x.mp4", "--size", "641x480", NULL};
+  r = run_anguilla(a3);
+  assert_int_equal(rn_exit_code(&r, "view"), 2);
+  assert_non_null(strstr(r.err, "--size"));
+  rn_free(&r);
+}
+
+/* The page in headless Chromium: tests/view/browser_test.py (every check of
+ * issue 13), skipped with a message when chromium is not installed. */
+static void test_browser(void **state) {
+  (void)state;
+  if (access("/usr/bin/chromium", X_OK) || access("/usr/bin/chromedriver", X_OK)) {
+    print_message("SKIPPED: the browser checks need chromium and chromium-driver "
+                  "(scripts/install-deps.sh)\n");
+    skip();
+  }
+  const char *bin = getenv("ANGUILLA") ? getenv("ANGUILLA") : "build/anguilla";
+  const char *argv[] = {"/usr/bin/python3", "tests/view/browser_test.py", bin, NULL};
+  rn_cmd c = {.argv = argv, .timeout_s = 600};
+  rn_result r = rn_run(&c);
+  fputs(r.out ? r.out : "", stdout);
+  if (rn_exit_code(&r, "browser_test.py") != 0) fail_msg("browser checks failed:\n%s", r.err);
+  rn_free(&r);
+}
+
+/* Entry point. */
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_frames_continuous),
+      cmocka_unit_test(test_frames_dopri5),
+      cmocka_unit_test(test_frames_discrete),
+      cmocka_unit_test_setup_teardown(test_frames_file, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_interrupted, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_bad_input, setup, teardown),
+      cmocka_unit_test(test_browser),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
