@@ -19,5 +19,5 @@ done <<LIST
 propulsion 6 M3 follow
 turning 8 M3 orbit
 submergence 5 M2 follow
-spiral 10 power orbit
+spiral 10 power follow
 LIST

@@ -204,7 +204,7 @@
     state.camera = v;
     document.getElementById('camera').value = v;
     var c = v === 'orbit' ? new THREE.Vector3(centre[0], centre[1], centre[2]) : middle(state.frame);
-    var d = v === 'orbit' ? 1.6 * span + L : 1.5 * L;
+    var d = v === 'orbit' ? 1.1 * span + L : 1.5 * L;
     controls.target.copy(c);
     if (v === 'top') camera.position.set(c.x, c.y - 1e-3 * d, c.z + d);
     else if (v === 'side') camera.position.set(c.x, c.y - d, c.z);
