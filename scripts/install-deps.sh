@@ -1,10 +1,16 @@
 #!/bin/sh
 # Install the Debian packages anguilla needs (build, tests, plots, NLopt for
-# anguilla optimize, OpenMPI for build/anguilla-mpi), when missing;
+# anguilla optimize, OpenMPI for build/anguilla-mpi, the viewer's three.js,
+# Chromium and ffmpeg), when missing;
 # with --reliability also those of make valgrind and make fuzz (clang with its
 # libFuzzer runtime, valgrind; make sanitize needs only gcc).
 set -e
-PKGS="build-essential pkg-config libyaml-dev libgsl-dev libcmocka-dev gnuplot-nox libnlopt-dev libopenmpi-dev openmpi-bin"
+PKGS="build-essential pkg-config libyaml-dev libgsl-dev libcmocka-dev gnuplot-nox"
+# anguilla optimize (NLopt), build/anguilla-mpi (OpenMPI)
+PKGS="$PKGS libnlopt-dev libopenmpi-dev openmpi-bin"
+# anguilla view: three.js (vendored into the page at build time), its browser
+# tests and videos (headless Chromium driven by selenium, ffmpeg)
+PKGS="$PKGS libjs-three chromium chromium-driver python3-selenium ffmpeg"
 if [ "${1:-}" = "--reliability" ]; then PKGS="$PKGS clang libclang-rt-dev valgrind"; fi
 missing=""
 for p in $PKGS; do
