@@ -1,23 +1,37 @@
 # anguilla: make build | test | bench | example | examples | clean
 #           | sanitize | valgrind | fuzz | fuzz-smoke (docs/reliability.md)
+#           | shared | install PREFIX=... | python (docs/python.md)
 CC      ?= cc
 CFLAGS  ?= -O3 -g
-# AVX2 where the processor has it (results are the same bits: ISO C mode
-# contracts no FMA and no reduction is reordered)
-ARCH    ?= $(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo -mavx2)
+# Portable by default (any x86-64, aarch64): `make ARCH=-mavx2` opts in to
+# AVX2 (docs/performance.md: the cost, and the same bits either way: ISO C
+# mode contracts no FMA and no reduction is reordered)
+ARCH    ?=
 LAYERS   = engine chain config io run
-override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS))
-LDLIBS   = -lyaml -lgsl -lgslcblas -lm
+HDF5_CFLAGS := $(shell pkg-config --cflags hdf5 2>/dev/null)
+HDF5_LIBS   := $(shell pkg-config --libs hdf5 2>/dev/null || echo -lhdf5)
+override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS)
+LDLIBS   = -lyaml -lgsl -lgslcblas $(HDF5_LIBS) -lm
 BUILD   ?= build
+# the shared library: libanguilla.so.$(SOVER) -> libanguilla.so.$(VERSION)
+VERSION := $(shell sed -n 's/^\#define AN_VERSION "\(.*\)"/\1/p' include/anguilla/config.h)
+SOVER    = 0
+SONAME   = libanguilla.so.$(SOVER)
+PREFIX  ?= /usr/local
+LIBDIR  ?= $(PREFIX)/lib
+# a Python with cffi, numpy and pytest (Debian's /usr/bin/python3 after
+# scripts/install-deps.sh); empty when none has them (the Python tests skip)
+PYTHON  ?= $(shell for p in python3 /usr/bin/python3; do $$p -c 'import cffi, numpy, pytest' >/dev/null 2>&1 && { command -v $$p; break; }; done)
 
 LIB_SRC  = $(wildcard $(addsuffix /*.c,$(addprefix src/,$(LAYERS))))
 LIB_OBJ  = $(patsubst src/%.c,$(BUILD)/obj/%.o,$(LIB_SRC))
+PIC_OBJ  = $(patsubst src/%.c,$(BUILD)/pic/%.o,$(LIB_SRC))
 LIB_HDR  = $(wildcard include/*.h include/anguilla/*.h src/*/*.h)
 APP_SRC  = $(wildcard app/*.c)
 APP_OBJ  = $(patsubst app/%.c,$(BUILD)/obj/app_%.o,$(APP_SRC))
 TESTS    = $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 
-.PHONY: all build test bench bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
+.PHONY: all build shared install python test-python test-install test bench bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
 all: build
 build: $(BUILD)/anguilla
 
@@ -26,8 +40,46 @@ $(BUILD)/obj/%.o: src/%.c $(LIB_HDR)
 	$(CC) $(CFLAGS) -c $< -o $@
 $(BUILD)/obj/app_%.o: app/%.c $(LIB_HDR) $(wildcard app/*.h) | $(BUILD)/obj
 	$(CC) $(CFLAGS) -c $< -o $@
+$(BUILD)/pic/%.o: src/%.c $(LIB_HDR)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -fPIC -fvisibility=default -c $< -o $@
 $(BUILD)/libanguilla.a: $(LIB_OBJ)
 	ar rcs $@ $^
+$(BUILD)/libanguilla.so.$(VERSION): $(PIC_OBJ)
+	$(CC) $(CFLAGS) -shared -Wl,-soname,$(SONAME) $^ $(LDLIBS) -o $@
+$(BUILD)/$(SONAME) $(BUILD)/libanguilla.so: $(BUILD)/libanguilla.so.$(VERSION)
+	ln -sf libanguilla.so.$(VERSION) $@
+shared: $(BUILD)/libanguilla.so $(BUILD)/$(SONAME)
+
+# make install PREFIX=DIR (DESTDIR for staging): the program, both libraries,
+# the headers and anguilla.pc
+install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(LIBDIR)/pkgconfig \
+	  $(DESTDIR)$(PREFIX)/include/anguilla
+	install -m 755 $(BUILD)/anguilla $(DESTDIR)$(PREFIX)/bin/anguilla
+	install -m 644 $(BUILD)/libanguilla.a $(DESTDIR)$(LIBDIR)/libanguilla.a
+	install -m 755 $(BUILD)/libanguilla.so.$(VERSION) $(DESTDIR)$(LIBDIR)/
+	ln -sf libanguilla.so.$(VERSION) $(DESTDIR)$(LIBDIR)/$(SONAME)
+	ln -sf $(SONAME) $(DESTDIR)$(LIBDIR)/libanguilla.so
+	install -m 644 include/anguilla.h include/anguilla_chain.h $(DESTDIR)$(PREFIX)/include/
+	install -m 644 include/anguilla/*.h $(DESTDIR)$(PREFIX)/include/anguilla/
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@VERSION@|$(VERSION)|' \
+	  -e 's|@HDF5_LIBS@|$(HDF5_LIBS)|' scripts/anguilla.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/anguilla.pc
+
+# the Python package in $(BUILD)/python (PYTHONPATH=$(BUILD)/python), with
+# the shared library beside its modules
+python: shared
+	@mkdir -p $(BUILD)/python/anguilla
+	cp python/anguilla/*.py $(BUILD)/python/anguilla/
+	cp $(BUILD)/libanguilla.so.$(VERSION) $(BUILD)/python/anguilla/$(SONAME)
+
+# the installed library through pkg-config (tests/install_check.sh)
+test-install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
+	sh tests/install_check.sh $(BUILD)
+# the Python package's tests (pytest); a clear skip without the modules
+test-python: python $(BUILD)/anguilla
+	@if [ -z "$(PYTHON)" ]; then echo "make test: Python tests SKIPPED: no python3 with cffi, numpy and pytest (sh scripts/install-deps.sh)"; \
+	else ANGUILLA=$(BUILD)/anguilla PYTHONPATH=$(BUILD)/python $(PYTHON) -m pytest -q -p no:cacheprovider python/tests; fi
 $(BUILD)/anguilla: $(APP_OBJ) $(BUILD)/libanguilla.a
 	$(CC) $(CFLAGS) $(APP_OBJ) $(BUILD)/libanguilla.a $(LDLIBS) -o $@
 $(BUILD)/test_%: tests/test_%.c $(wildcard tests/*.h) $(BUILD)/libanguilla.a
@@ -35,9 +87,14 @@ $(BUILD)/test_%: tests/test_%.c $(wildcard tests/*.h) $(BUILD)/libanguilla.a
 $(BUILD)/obj:
 	mkdir -p $@
 
-# every test program; the CLI tests need build/anguilla
+# every test program (the CLI tests need build/anguilla), then the installed
+# library and the Python package (not with C_ONLY=1: make sanitize, whose
+# instrumented library Python cannot load)
 test: $(TESTS) $(BUILD)/anguilla
 	@fail=0; for t in $(TESTS); do echo "== $$t"; ANGUILLA=$(BUILD)/anguilla $$t || fail=1; done; \
+	if [ -z "$(C_ONLY)" ]; then \
+	echo "== install through pkg-config"; $(MAKE) --no-print-directory -j1 test-install || fail=1; \
+	echo "== python (pytest)"; $(MAKE) --no-print-directory -j1 test-python || fail=1; fi; \
 	if [ $$fail -ne 0 ]; then echo "make test: some tests FAILED"; exit 1; fi
 
 $(BUILD)/bench: bench/bench.c $(BUILD)/libanguilla.a
@@ -86,7 +143,7 @@ FUZZ_OPTS     = -dict=tests/fuzz/yaml.dict -max_len=4096 -timeout=10 -rss_limit_
                 -close_fd_mask=2 -print_final_stats=1
 
 sanitize:
-	$(SAN_ENV) $(MAKE) --no-print-directory BUILD=$(ASAN_BUILD) CFLAGS="$(SAN_FLAGS)" test
+	$(SAN_ENV) $(MAKE) --no-print-directory BUILD=$(ASAN_BUILD) CFLAGS="$(SAN_FLAGS)" C_ONLY=1 test
 
 valgrind: $(BUILD)/anguilla
 	valgrind --error-exitcode=99 --leak-check=full --show-leak-kinds=all \

@@ -42,7 +42,8 @@ static const char *RUN_HELP =
     "                     OUTDIR` (needs gnuplot; checked before the run)\n"
     "  -q, --quiet        print nothing on success\n\n"
     "files written in OUTDIR: head.csv, fields.csv, torque.csv, body.csv,\n"
-    "config.yaml (the resolved configuration), summary.json.\n";
+    "config.yaml (the resolved configuration), summary.json; with output.format:\n"
+    "hdf5 one run.h5 instead.\n";
 
 /* Seconds on a monotonic clock. */
 static double now(void) {
@@ -217,7 +218,8 @@ static int cmd_run(int argc, char **argv) {
     an_config_free(&cfg);
     return 2;
   }
-  an_sink *sink = an_sink_files(outdir, err, sizeof err);
+  an_sink *sink = cfg.output.format == 1 ? an_sink_hdf5(outdir, err, sizeof err)
+                                         : an_sink_files(outdir, err, sizeof err);
   if (!sink) {
     fprintf(stderr, "anguilla: %s\n", err);
     an_config_free(&cfg);

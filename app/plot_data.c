@@ -163,6 +163,17 @@ void plot_run_free(run_data *r) {
   r->cfg_loaded = 0;
 }
 
+/* The "status" string of summary.json's text buf (read from path) into r->status. */
+static int status_of(run_data *r, const char *buf, const char *path, char *err, size_t errlen) {
+  const char *p = strstr(buf, "\"status\"");
+  if (p) p += strlen("\"status\"") + strspn(p + strlen("\"status\""), " \t\r\n");
+  if (p && *p == ':') p += 1 + strspn(p + 1, " \t\r\n");
+  const char *q = p && *p == '"' ? strchr(p + 1, '"') : NULL;
+  if (!q) return plot_fail(err, errlen, "%s: no \"status\" string (not a summary.json of anguilla)", path);
+  snprintf(r->status, sizeof r->status, "%.*s", (int)(q - p - 1), p + 1);
+  return 0;
+}
+
 /* The "status" string of summary.json into r->status. */
 static int read_status(run_data *r, const char *path, char *err, size_t errlen) {
   FILE *fp = fopen(path, "r");
@@ -171,13 +182,7 @@ static int read_status(run_data *r, const char *path, char *err, size_t errlen) 
   size_t n = fread(buf, 1, sizeof buf - 1, fp);
   fclose(fp);
   buf[n] = '\0';
-  const char *p = strstr(buf, "\"status\"");
-  if (p) p += strlen("\"status\"") + strspn(p + strlen("\"status\""), " \t\r\n");
-  if (p && *p == ':') p += 1 + strspn(p + 1, " \t\r\n");
-  const char *q = p && *p == '"' ? strchr(p + 1, '"') : NULL;
-  if (!q) return plot_fail(err, errlen, "%s: no \"status\" string (not a summary.json of anguilla)", path);
-  snprintf(r->status, sizeof r->status, "%.*s", (int)(q - p - 1), p + 1);
-  return 0;
+  return status_of(r, buf, path, err, errlen);
 }
 
 /* Group fields.csv by snapshot time: all snapshots on the same nodes. */
@@ -265,24 +270,86 @@ static int load_csv(const char *path, table *t, const char *const *cols, int n, 
   return table_need(t, path, cols, n, idx, err, errlen);
 }
 
-/* Read and check the six files of the run in dir. */
+/* Table k of run.h5 at h5 into t (named path in messages, row i as "line"
+ * i + 1) with its required columns. */
+static int load_h5(const char *h5, an_table k, const char *path, table *t,
+                   const char *const *cols, int n, int *idx, char *err, size_t errlen) {
+  memset(t, 0, sizeof *t);
+  char **names = NULL;
+  int rc = an_hdf5_read_table(h5, k, &t->nrow, &t->ncol, &names, &t->v, err, errlen);
+  if (rc > 0) return plot_fail(err, errlen, "%s: no such group", path);
+  if (rc < 0) return -1;
+  t->cap = t->nrow;
+  t->name = calloc((size_t)t->ncol, sizeof *t->name);
+  t->line = malloc(sizeof *t->line * (size_t)(t->nrow + 1));
+  for (int j = 0; t->name && j < t->ncol; j++) t->name[j] = strdup(names[j]);
+  free(names);
+  if (!t->name || !t->line) return plot_fail(err, errlen, "%s: out of memory", path);
+  for (int i = 0; i < t->nrow; i++) t->line[i] = i + 1;
+  return table_need(t, path, cols, n, idx, err, errlen);
+}
+
+/* The configuration and status of run.h5 at h5 (its root attributes). */
+static int load_h5_meta(run_data *r, const char *h5, char *err, size_t errlen) {
+  char *yaml = an_hdf5_read_attr(h5, "config", err, errlen);
+  if (!yaml) return -1;
+  char tmp[] = "/tmp/anguilla-plot-XXXXXX";
+  int fd = mkstemp(tmp), rc = -1;
+  FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+  if (f && fputs(yaml, f) >= 0 && !fclose(f)) {
+    f = NULL;
+    rc = an_config_load(&r->cfg, tmp, 0, NULL, err, errlen);
+  } else {
+    plot_fail(err, errlen, "%s: cannot write a temporary file: %s", tmp, strerror(errno));
+  }
+  if (f) fclose(f);
+  else if (fd < 0) plot_fail(err, errlen, "cannot make a temporary file: %s", strerror(errno));
+  if (fd >= 0) unlink(tmp);
+  free(yaml);
+  if (rc) return -1;
+  r->cfg_loaded = 1;
+  char *json = an_hdf5_read_attr(h5, "summary", err, errlen);
+  if (!json) return -1;
+  rc = status_of(r, json, h5, err, errlen);
+  free(json);
+  return rc;
+}
+
+/* Read and check the four tables of run.h5 in dir. */
+static int load_hdf5_run(run_data *r, const char *h5, char *err, size_t errlen) {
+  if (load_h5_meta(r, h5, err, errlen)) return -1;
+  const char *names[4] = {"head", "fields", "torque", "body"};
+  const an_table tabs[4] = {AN_TAB_HEAD, AN_TAB_FIELDS, AN_TAB_TORQUE, AN_TAB_BODY};
+  for (int k = 0; k < 4; k++) snprintf(r->path[k], PATHLEN, "%.4000s:%s", h5, names[k]);
+  return load_h5(h5, tabs[0], r->path[0], &r->head, HEAD_COLS, H_N, r->hc, err, errlen) ||
+         load_h5(h5, tabs[1], r->path[1], &r->fields, FIELD_COLS, F_N, r->fc, err, errlen) ||
+         load_h5(h5, tabs[2], r->path[2], &r->torque, TORQUE_COLS, T_N, r->tc, err, errlen) ||
+         load_h5(h5, tabs[3], r->path[3], &r->body, BODY_COLS, B_N, r->bc, err, errlen);
+}
+
+/* Read and check the six files of the run in dir (or its run.h5). */
 int plot_run_load(run_data *r, const char *dir, char *err, size_t errlen) {
   struct stat st;
   char p[PATHLEN];
   if (stat(dir, &st)) return plot_fail(err, errlen, "%s: %s", dir, strerror(errno));
   if (!S_ISDIR(st.st_mode)) return plot_fail(err, errlen, "%s: not a directory", dir);
-  plot_join(p, dir, "config.yaml");
-  if (access(p, R_OK)) return plot_fail(err, errlen, "%s: %s", p, strerror(errno));
-  if (an_config_load(&r->cfg, p, 0, NULL, err, errlen)) return -1;
-  r->cfg_loaded = 1;
-  if (read_status(r, plot_join(p, dir, "summary.json"), err, errlen)) return -1;
-  const char *names[4] = {"head.csv", "fields.csv", "torque.csv", "body.csv"};
-  for (int k = 0; k < 4; k++) plot_join(r->path[k], dir, names[k]);
-  if (load_csv(r->path[0], &r->head, HEAD_COLS, H_N, r->hc, err, errlen) ||
-      load_csv(r->path[1], &r->fields, FIELD_COLS, F_N, r->fc, err, errlen) ||
-      load_csv(r->path[2], &r->torque, TORQUE_COLS, T_N, r->tc, err, errlen) ||
-      load_csv(r->path[3], &r->body, BODY_COLS, B_N, r->bc, err, errlen))
-    return -1;
+  plot_join(p, dir, "run.h5");
+  if (!access(p, F_OK)) {
+    if (load_hdf5_run(r, p, err, errlen)) return -1;
+  } else {
+    plot_join(p, dir, "config.yaml");
+    if (access(p, R_OK)) return plot_fail(err, errlen, "%s: %s", p, strerror(errno));
+    if (an_config_load(&r->cfg, p, 0, NULL, err, errlen)) return -1;
+    r->cfg_loaded = 1;
+    if (read_status(r, plot_join(p, dir, "summary.json"), err, errlen)) return -1;
+    const char *names[4] = {"head.csv", "fields.csv", "torque.csv", "body.csv"};
+    for (int k = 0; k < 4; k++) plot_join(r->path[k], dir, names[k]);
+    if (load_csv(r->path[0], &r->head, HEAD_COLS, H_N, r->hc, err, errlen) ||
+        load_csv(r->path[1], &r->fields, FIELD_COLS, F_N, r->fc, err, errlen) ||
+        load_csv(r->path[2], &r->torque, TORQUE_COLS, T_N, r->tc, err, errlen) ||
+        load_csv(r->path[3], &r->body, BODY_COLS, B_N, r->bc, err, errlen))
+      return -1;
+  }
   if (r->head.nrow < 2)
     return plot_fail(err, errlen, "%s: %d samples, at least 2 needed", r->path[0], r->head.nrow);
   if (group_fields(r, err, errlen) || check_body(r, err, errlen) || group_probes(r, err, errlen))

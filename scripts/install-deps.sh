@@ -1,9 +1,12 @@
 #!/bin/sh
-# Install the Debian packages anguilla needs (build, tests, plots), when missing;
+# Install the Debian packages anguilla needs (build, tests, plots, HDF5 files,
+# the Python package and its tests and examples: docs/python.md), when missing;
 # with --reliability also those of make valgrind and make fuzz (clang with its
 # libFuzzer runtime, valgrind; make sanitize needs only gcc).
 set -e
-PKGS="build-essential pkg-config libyaml-dev libgsl-dev libcmocka-dev gnuplot-nox"
+PKGS="build-essential pkg-config libyaml-dev libgsl-dev libcmocka-dev gnuplot-nox libhdf5-dev
+      python3 python3-cffi python3-numpy python3-pytest python3-h5py python3-scipy
+      python3-matplotlib python3-setuptools python3-pip python3-venv"
 if [ "${1:-}" = "--reliability" ]; then PKGS="$PKGS clang libclang-rt-dev valgrind"; fi
 missing=""
 for p in $PKGS; do

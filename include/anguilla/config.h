@@ -34,6 +34,11 @@ typedef enum { AN_INT_RK4 = 0, AN_INT_DOPRI5 = 1 } an_integrator_kind;
  * (X, t), in the section frame (K1 twist, K2 and K3 bendings), eq. 46. */
 typedef void (*an_curvature_fn)(double X, double t, void *user, double K[3],
                                 double Kdot[3], double Kddot[3]);
+/* The same law over the whole body at once (the bindings' vectorised gait):
+ * K_d, Kdot_d, Kddot_d at the n abscissas X[0..n-1] and time t, each n x 3,
+ * row-major. */
+typedef void (*an_body_curvature_fn)(int n, const double *X, double t, void *user, double *K,
+                                     double *Kdot, double *Kddot);
 
 #define AN_MAX_LIST 256 /* snapshots, probes */
 #define AN_MAX_ENV 8    /* coefficients of a wave envelope */
@@ -95,6 +100,7 @@ typedef struct an_config {
     double *tab;        /* AN_GAIT_TABLE: X (ntx), t (ntt), K[c][t][X] (3 ntx ntt); owned */
     an_curvature_fn user_fn; /* AN_GAIT_USER */
     void *user_data;
+    an_body_curvature_fn user_body_fn; /* AN_GAIT_USER: when set, instead of user_fn */
   } gait;
   struct {
     double position[3];        /* r_o [m], earth frame */
@@ -116,6 +122,7 @@ typedef struct an_config {
     double snapshots[AN_MAX_LIST]; /* times of the fields [s] */
     int nprobes;     /* -1: automatic, [L/2] */
     double probes[AN_MAX_LIST];    /* abscissas of the torque series [m] */
+    int format;      /* the run files: 0 csv, 1 hdf5 (one run.h5) */
   } output;
 } an_config;
 

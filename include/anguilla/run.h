@@ -96,6 +96,24 @@ an_sink *an_sink_memory(void);
  * and the column names; NULL when the run had no such table. */
 const double *an_sink_memory_table(const an_sink *s, an_table k, int *nrow, int *ncol,
                                    const char *const **cols);
+/* The run file run.h5 in directory dir (output.format: hdf5): a group per
+ * table, a dataset per column with its "units", the configuration and the
+ * summary as root attributes "config" and "summary" (README); the rows are
+ * kept in memory and the file written and renamed into place at the end. */
+an_sink *an_sink_hdf5(const char *dir, char *err, size_t errlen);
+/* Table k of run file path (run.h5): nrow x ncol doubles, row-major, and the
+ * column names, both malloc'd (free).  0; 1 when the file has no such table;
+ * -1 with a message in err. */
+int an_hdf5_read_table(const char *path, an_table k, int *nrow, int *ncol, char ***cols,
+                       double **v, char *err, size_t errlen);
+/* Root attribute name ("config", "summary") of run file path, malloc'd; NULL
+ * with a message in err. */
+char *an_hdf5_read_attr(const char *path, const char *name, char *err, size_t errlen);
+/* The resolved configuration as config.yaml's text, malloc'd (NULL: out of memory). */
+char *an_config_yaml(const an_config *cfg);
+/* summary.json's text, malloc'd (with_wall: with wall_seconds). */
+char *an_run_summary_json(const an_run_summary *s, int with_wall);
+
 /* Release a sink (NULL is fine). */
 void an_sink_free(an_sink *s);
 
@@ -115,6 +133,25 @@ typedef struct an_run_options {
  * *sum is left empty). */
 int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
            an_run_summary *sum, char *err, size_t errlen);
+
+/* ------------------------------------------- heap objects for the bindings */
+
+/* A configuration with the defaults, or NULL; release with an_config_delete. */
+an_config *an_config_new(void);
+void an_config_delete(an_config *c);
+/* A deep copy of src, resolved (an_config_resolve); NULL when out of memory. */
+an_config *an_config_resolved_copy(const an_config *src);
+/* Make the gait the whole-body law fn (AN_GAIT_USER) with user data user. */
+void an_config_set_body_gait(an_config *c, an_body_curvature_fn fn, void *user);
+/* 1 for body.discretization: discrete. */
+int an_config_is_discrete(const an_config *c);
+/* An empty summary, or NULL; release with an_run_summary_delete. */
+an_run_summary *an_run_summary_new(void);
+void an_run_summary_delete(an_run_summary *s);
+/* Nodes N of a model, its time step, whether it is adaptive (dopri5). */
+void an_model_info(const an_model *m, int *nnode, double *dt, int *adaptive);
+/* Release memory the library handed out. */
+void an_free(void *p);
 
 #ifdef __cplusplus
 }

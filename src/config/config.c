@@ -36,7 +36,7 @@ typedef enum {
 } value_kind;
 
 typedef enum {
-  C_PROFILE, C_FLUID, C_GAIT, C_INTEGRATOR, C_DISCRETIZATION, C_JOINT, C_CONTROL
+  C_PROFILE, C_FLUID, C_GAIT, C_INTEGRATOR, C_DISCRETIZATION, C_JOINT, C_CONTROL, C_FORMAT
 } choice_field;
 
 typedef struct {
@@ -69,6 +69,7 @@ static const char *const integrator_names[] = {"rk4", "dopri5"};
 static const char *const discretization_names[] = {"continuous", "discrete"};
 static const char *const joint_names[] = {"spherical", "universal", "revolute"};
 static const char *const control_names[] = {"gait", "pd"}; /* index = body.control */
+static const char *const format_names[] = {"csv", "hdf5"};  /* index = output.format */
 
 static const key_spec body_keys[] = {
     {"profile", V_CHOICE, 0, COUNT(profile_names), R_ANY, C_PROFILE, profile_names, 0},
@@ -136,6 +137,7 @@ static const key_spec output_keys[] = {
     {"every", V_NUMBER, OFF(output.every), 1, R_POSITIVE, 0, NULL, 0},
     {"snapshots", V_LIST, OFF(output.snapshots), 0, R_ANY, 0, NULL, OFF(output.nsnapshots)},
     {"probes", V_LIST, OFF(output.probes), 0, R_ANY, 0, NULL, OFF(output.nprobes)},
+    {"format", V_CHOICE, 0, COUNT(format_names), R_ANY, C_FORMAT, format_names, 0},
 };
 
 static const section_spec sections[] = {
@@ -182,6 +184,7 @@ static void choice_set(an_config *cfg, choice_field f, int v) {
   case C_DISCRETIZATION: cfg->body.discretization = v; break;
   case C_JOINT: cfg->body.joint = v; break;
   case C_CONTROL: cfg->body.control = v; break;
+  case C_FORMAT: cfg->output.format = v; break;
   }
 }
 
@@ -195,6 +198,7 @@ static int choice_get(const an_config *cfg, choice_field f) {
   case C_DISCRETIZATION: return cfg->body.discretization;
   case C_JOINT: return cfg->body.joint;
   case C_CONTROL: return cfg->body.control;
+  case C_FORMAT: return cfg->output.format;
   }
   return -1;
 }

@@ -197,6 +197,10 @@ void an_gait_eval(const an_model *m, an_work *wk, double t, double *K, double *K
   const int P = m->npoint;
   switch (cfg->gait.type) {
   case AN_GAIT_USER:
+    if (cfg->gait.user_body_fn) {
+      cfg->gait.user_body_fn(P, m->X, t, cfg->gait.user_data, K, Kd, Kdd);
+      return;
+    }
     for (int p = 0; p < P; p++)
       cfg->gait.user_fn(m->X[p], t, cfg->gait.user_data, K + 3 * p, Kd + 3 * p, Kdd + 3 * p);
     return;
@@ -239,7 +243,10 @@ void an_curvature(const an_model *m, double X, double t, double K[3], double Kdo
                   double Kddot[3]) {
   const an_config *cfg = &m->cfg;
   switch (cfg->gait.type) {
-  case AN_GAIT_USER: cfg->gait.user_fn(X, t, cfg->gait.user_data, K, Kdot, Kddot); return;
+  case AN_GAIT_USER:
+    if (cfg->gait.user_body_fn) cfg->gait.user_body_fn(1, &X, t, cfg->gait.user_data, K, Kdot, Kddot);
+    else cfg->gait.user_fn(X, t, cfg->gait.user_data, K, Kdot, Kddot);
+    return;
   case AN_GAIT_TABLE: {
     int best = 0;
     for (int p = 1; p < m->npoint; p++)

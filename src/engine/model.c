@@ -11,7 +11,7 @@ an_model *an_model_create(const an_config *cfg, char *err, size_t errlen) {
     snprintf(err, errlen, "numerics.nodes: must be >= 2, got %d", cfg->numerics.nodes);
     return NULL;
   }
-  if (cfg->gait.type == AN_GAIT_USER && !cfg->gait.user_fn) {
+  if (cfg->gait.type == AN_GAIT_USER && !cfg->gait.user_fn && !cfg->gait.user_body_fn) {
     snprintf(err, errlen, "gait: user law without a callback");
     return NULL;
   }

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "anguilla.h"
+#include "outdir.h"
 
 enum { F_CONFIG = AN_NTAB, F_SUMMARY, F_N };
 
@@ -60,6 +61,25 @@ static int mkdirs(const char *dir) {
   return 0;
 }
 
+/* Make directory dir with its parents and lock it for one run (flock):
+ * the descriptor, or -1 with a message in err. */
+int an_outdir_lock(const char *dir, char *err, size_t errlen) {
+  if (mkdirs(dir)) {
+    snprintf(err, errlen, "%s: cannot create the output directory: %s", dir, strerror(errno));
+    return -1;
+  }
+  int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB)) {
+    int busy = fd >= 0 && errno == EWOULDBLOCK;
+    snprintf(err, errlen, "%s: %s", dir,
+             busy ? "another run is writing into this directory (choose another -o)"
+                  : strerror(errno));
+    if (fd >= 0) close(fd);
+    return -1;
+  }
+  return fd;
+}
+
 /* Record the first write error on file k (errno says why). */
 static int write_failed(files_sink *o, int k) {
   if (!o->failed) {
@@ -87,21 +107,7 @@ static void remove_temps(files_sink *o) {
 static int files_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
                        size_t errlen) {
   files_sink *o = (files_sink *)s;
-  if (mkdirs(o->dir)) {
-    snprintf(err, errlen, "%s: cannot create the output directory: %s", o->dir,
-             strerror(errno));
-    return -1;
-  }
-  o->lock = open(o->dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (o->lock < 0 || flock(o->lock, LOCK_EX | LOCK_NB)) {
-    int busy = o->lock >= 0 && errno == EWOULDBLOCK;
-    snprintf(err, errlen, "%s: %s", o->dir,
-             busy ? "another run is writing into this directory (choose another -o)"
-                  : strerror(errno));
-    if (o->lock >= 0) close(o->lock);
-    o->lock = -1;
-    return -1;
-  }
+  if ((o->lock = an_outdir_lock(o->dir, err, errlen)) < 0) return -1;
   for (int k = 0; k < F_N; k++) {
     if (k < AN_NTAB && !lay->ncol[k]) continue;
     char p[4200];

@@ -139,10 +139,19 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, char *err
       if (k->rows(k, AN_TAB_TORQUE, 1, s->row, err, n)) return -1;
     }
   }
+  double *Kb = NULL; /* a whole-body law (the bindings'): once per snapshot, not per node */
+  if (snap && cf->gait.type == AN_GAIT_USER && cf->gait.user_body_fn) {
+    if (!(Kb = malloc(sizeof(double) * 9 * (size_t)m->npoint))) {
+      snprintf(err, n, "out of memory");
+      return -1;
+    }
+    an_gait_eval(m, d->work, d->t, Kb, Kb + 3 * m->npoint, Kb + 6 * m->npoint);
+  }
   if (snap)
     for (int j = 0; j < m->nnode; j++) {
       double K[3], Kd[3], Kdd[3], *r = s->row;
-      an_gait_point(m, d->work, 2 * j, d->t, K, Kd, Kdd);
+      if (Kb) memcpy(K, Kb + 6 * j, sizeof K);
+      else an_gait_point(m, d->work, 2 * j, d->t, K, Kd, Kdd);
       put(&r, &d->t, 1);
       put(&r, m->X + 2 * j, 1);
       put(&r, d->r + 3 * j, 3);
@@ -152,8 +161,9 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, char *err
       put(&r, d->n + 3 * j, 3);
       put(&r, d->M + 3 * j, 3);
       put(&r, K, 3);
-      if (k->rows(k, AN_TAB_FIELDS, 1, s->row, err, n)) return -1;
+      if (k->rows(k, AN_TAB_FIELDS, 1, s->row, err, n)) { free(Kb); return -1; }
     }
+  free(Kb);
   return 0;
 }
 

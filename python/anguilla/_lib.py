@@ -1,0 +1,86 @@
+"""The C library through cffi (ABI mode: no compiler needed at install).
+
+cffi releases the GIL around every call into the library, so that threads
+run simulations in parallel; a Python gait callback takes it back while it
+runs.  The library is found, in order, at $ANGUILLA_LIBRARY, beside this
+module (``make python`` puts it there), then by its soname
+(``make install``)."""
+import os
+
+import cffi
+
+CDEF = """
+typedef struct an_config an_config;
+typedef struct an_model an_model;
+typedef struct an_sink an_sink;
+typedef struct an_run_summary an_run_summary;
+typedef struct an_run_options an_run_options;
+typedef void (*an_body_curvature_fn)(int n, const double *X, double t, void *user,
+                                     double *K, double *Kdot, double *Kddot);
+typedef struct an_data {
+  double t;
+  double r_o[3], q_o[4], v_o[3], w_o[3];
+  double a_o[3], dw_o[3];
+  double *r, *q, *rdot, *omega, *rddot, *omegadot, *n, *M, *dn, *dM;
+  double closure_force, closure_torque;
+  double power;
+  int status;
+  int nstep, nfirst, nshape;
+  double dt_last;
+  void *work;
+} an_data;
+
+an_config *an_config_new(void);
+void an_config_delete(an_config *c);
+int an_config_load(an_config *cfg, const char *path, int nset, char *const *sets,
+                   char *err, size_t errlen);
+an_config *an_config_resolved_copy(const an_config *src);
+void an_config_set_body_gait(an_config *c, an_body_curvature_fn fn, void *user);
+int an_config_is_discrete(const an_config *c);
+char *an_config_yaml(const an_config *cfg);
+
+an_run_summary *an_run_summary_new(void);
+void an_run_summary_delete(an_run_summary *s);
+char *an_run_summary_json(const an_run_summary *s, int with_wall);
+int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
+           an_run_summary *sum, char *err, size_t errlen);
+an_sink *an_sink_memory(void);
+an_sink *an_sink_files(const char *dir, char *err, size_t errlen);
+an_sink *an_sink_hdf5(const char *dir, char *err, size_t errlen);
+void an_sink_free(an_sink *s);
+const double *an_sink_memory_table(const an_sink *s, int k, int *nrow, int *ncol,
+                                   const char *const **cols);
+int an_hdf5_read_table(const char *path, int k, int *nrow, int *ncol, char ***cols,
+                       double **v, char *err, size_t errlen);
+char *an_hdf5_read_attr(const char *path, const char *name, char *err, size_t errlen);
+
+an_model *an_model_create(const an_config *cfg, char *err, size_t errlen);
+void an_model_free(an_model *m);
+void an_model_info(const an_model *m, int *nnode, double *dt, int *adaptive);
+an_data *an_data_create(const an_model *m);
+void an_data_free(an_data *d);
+void an_reset(const an_model *m, an_data *d);
+int an_step(const an_model *m, an_data *d, double t_stop);
+int an_advance(const an_model *m, an_data *d, double t_target);
+int an_fields(const an_model *m, an_data *d);
+void an_momentum(const an_model *m, an_data *d, double P[3], double H[3]);
+const char *an_status_text(int st);
+void an_free(void *p);
+"""
+
+SONAME = "libanguilla.so.0"
+
+ffi = cffi.FFI()
+ffi.cdef(CDEF)
+
+
+def _open():
+    """The library: $ANGUILLA_LIBRARY, the copy beside this module, the soname."""
+    here = os.path.join(os.path.dirname(os.path.abspath(__file__)), SONAME)
+    for path in (os.environ.get("ANGUILLA_LIBRARY"), here):
+        if path and os.path.exists(path):
+            return ffi.dlopen(path)
+    return ffi.dlopen(SONAME)
+
+
+lib = _open()

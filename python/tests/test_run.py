@@ -1,0 +1,72 @@
+"""anguilla.run equals the CLI's files bit for bit: the four examples and a
+discrete run; the summary equals summary.json without the wall clock."""
+import json
+import os
+
+import pytest
+
+from conftest import DISCRETE, EXAMPLES, cli_run, same_bits
+
+
+def assert_run_equals_files(run, outdir):
+    """Every table, column and row of run equals the CSV files of outdir."""
+    from anguilla import read_run
+    files = read_run(outdir)
+    for table in ("head", "torque", "fields", "joints", "body"):
+        mem, csv = getattr(run, table), getattr(files, table)
+        assert list(mem) == list(csv), table
+        for col in csv:
+            assert same_bits(mem[col], csv[col]), "%s.%s" % (table, col)
+    with open(os.path.join(outdir, "summary.json")) as f:
+        want = json.load(f)
+    del want["wall_seconds"], want["real_time_factor"]
+    assert run.summary == want
+    assert run.status == want["status"] == "ok"
+
+
+@pytest.mark.parametrize("example", EXAMPLES, ids=os.path.basename)
+def test_run_equals_cli_files(anguilla, example, tmp_path):
+    cli_run(example, tmp_path)
+    r = anguilla.run(anguilla.load(example))
+    assert len(r.head["t"]) > 100 and len(r.fields["t"]) > 0 and len(r.torque["t"]) > 0
+    assert r.joints == {}
+    assert_run_equals_files(r, tmp_path)
+
+
+def test_discrete_run_equals_cli_files(anguilla, tmp_path):
+    spiral = EXAMPLES[3]
+    cli_run(spiral, tmp_path, DISCRETE)
+    r = anguilla.run(anguilla.load(spiral, set=DISCRETE))
+    assert r.summary["discretization"] == "discrete"
+    assert len(r.joints["t"]) > 0 and "tau1" in r.joints
+    assert_run_equals_files(r, tmp_path)
+
+
+def test_run_writes_no_files(anguilla, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    anguilla.run(anguilla.load(EXAMPLES[3], set={"numerics.t_end": 0.5,
+                                                 "output.snapshots": [0.5]}))
+    assert os.listdir(tmp_path) == []
+
+
+def test_columns_are_views_without_copies(anguilla):
+    r = anguilla.run(anguilla.load(EXAMPLES[3], set={"numerics.t_end": 0.5,
+                                                     "output.snapshots": [0.5]}))
+    x, y = r.head["x"], r.head["y"]
+    assert not x.flags.owndata and x.base is y.base  # both views onto the library's rows
+    t = r.head["t"]
+    del r  # the rows outlive the Run
+    assert t[0] == 0.0 and t[-1] == 0.5
+
+
+def test_failed_run_is_a_run_with_its_status(anguilla):
+    # a closure bound no run meets: the CLI exits 1 with "failed: tail closure ..."
+    r = anguilla.run(anguilla.load(EXAMPLES[3], set={"numerics.closure_bound": 1e-30,
+                                                     "numerics.nodes": 5}))
+    assert r.status.startswith("failed: tail closure")
+    assert r.summary["status"] == r.status
+
+
+def test_run_accepts_a_path(anguilla):
+    r = anguilla.run(EXAMPLES[0])
+    assert r.status == "ok" and r.summary["t_end"] == 10.0

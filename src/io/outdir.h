@@ -1,0 +1,11 @@
+/* The output directory of a run, shared by the files and HDF5 sinks. */
+#ifndef AN_OUTDIR_H
+#define AN_OUTDIR_H
+
+#include <stddef.h>
+
+/* Make directory dir with its parents and lock it for one run (flock):
+ * the descriptor, or -1 with a message in err. */
+int an_outdir_lock(const char *dir, char *err, size_t errlen);
+
+#endif

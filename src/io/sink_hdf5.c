@@ -1,0 +1,317 @@
+/* The HDF5 run file (README "output.format"): one run.h5 with a group per
+ * table (head, torque, fields, joints, body), one 1-D dataset of doubles per
+ * CSV column under the column's name with its unit as attribute "units", the
+ * group's column order in attribute "columns", and at the root the resolved
+ * configuration (attribute "config", YAML) and the summary (attribute
+ * "summary", summary.json's text).  The rows are kept in memory during the
+ * run (a memory sink) and written at its end under .run.h5.tmp, renamed into
+ * place; the directory is locked as for the CSV files.  Read back by
+ * an_hdf5_read_table and an_hdf5_read_attr (anguilla plot, the bindings). */
+#include <errno.h>
+#include <hdf5.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "anguilla.h"
+#include "outdir.h"
+
+typedef struct {
+  an_sink base;
+  an_sink *mem;    /* the rows until the end */
+  char dir[4096];
+  int lock;        /* the directory, flock'ed; -1 when not held */
+  char *config;    /* the resolved configuration as YAML (owned) */
+} hdf5_sink;
+
+/* The unit of a column by its name ("-" for indices and ratios). */
+static const char *unit_of(const char *c) {
+  static const char *const map[][2] = {
+      {"t", "s"}, {"X", "m"}, {"x", "m"}, {"y", "m"}, {"z", "m"}, {"b", "m"}, {"c", "m"},
+      {"length", "m"}, {"cx", "m"}, {"cy", "m"}, {"cz", "m"}, {"vx", "m/s"}, {"vy", "m/s"},
+      {"vz", "m/s"}, {"wx", "rad/s"}, {"wy", "rad/s"}, {"wz", "rad/s"}, {"Px", "kg m/s"},
+      {"Py", "kg m/s"}, {"Pz", "kg m/s"}, {"Hx", "kg m^2/s"}, {"Hy", "kg m^2/s"},
+      {"Hz", "kg m^2/s"}, {"ax", "m/s^2"}, {"ay", "m/s^2"}, {"az", "m/s^2"},
+      {"dwx", "rad/s^2"}, {"dwy", "rad/s^2"}, {"dwz", "rad/s^2"}, {"M1", "N m"},
+      {"M2", "N m"}, {"M3", "N m"}, {"n1", "N"}, {"n2", "N"}, {"n3", "N"}, {"K1", "1/m"},
+      {"K2", "1/m"}, {"K3", "1/m"}, {"rhoA", "kg/m"}, {"rhoJ1", "kg m"}, {"rhoJ2", "kg m"},
+      {"rhoJ3", "kg m"}, {"Cld1", "kg/m^2"}, {"Cld2", "kg/m^2"}, {"Cld3", "kg/m^2"},
+      {"Clm2", "kg/m"}, {"Clm3", "kg/m"}, {"Cad1", "kg m"}, {"Cam1", "kg m"},
+      {"mass", "kg"}, {"I1", "kg m^2"}, {"I2", "kg m^2"}, {"I3", "kg m^2"},
+      {"nu1", "rad/s"}, {"nu2", "rad/s"}, {"nu3", "rad/s"}, {"nud1", "rad/s^2"},
+      {"nud2", "rad/s^2"}, {"nud3", "rad/s^2"}, {"tau1", "N m"}, {"tau2", "N m"},
+      {"tau3", "N m"}};
+  for (size_t i = 0; i < sizeof map / sizeof map[0]; i++)
+    if (!strcmp(map[i][0], c)) return map[i][1];
+  return "-";
+}
+
+/* A text in a malloc'd string through a memory stream: what write(x, f) prints. */
+static char *text_of(int (*write)(const void *x, FILE *f), const void *x) {
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  if (!f) return NULL;
+  int bad = write(x, f);
+  bad = fclose(f) || bad;
+  if (bad) { free(buf); return NULL; }
+  return buf;
+}
+
+/* an_config_write_yaml for text_of. */
+static int write_config(const void *cfg, FILE *f) { return an_config_write_yaml(cfg, f); }
+/* an_run_summary_write_json with the wall time, for text_of. */
+static int write_summary(const void *s, FILE *f) { return an_run_summary_write_json(s, f, 1); }
+/* The same without the wall time (the bindings' summary). */
+static int write_summary_nowall(const void *s, FILE *f) {
+  return an_run_summary_write_json(s, f, 0);
+}
+
+/* The resolved configuration as YAML text (malloc'd; NULL when out of memory). */
+char *an_config_yaml(const an_config *cfg) { return text_of(write_config, cfg); }
+/* summary.json's text (malloc'd; with_wall: with wall_seconds). */
+char *an_run_summary_json(const an_run_summary *s, int with_wall) {
+  return text_of(with_wall ? write_summary : write_summary_nowall, s);
+}
+
+/* Attribute name = the string value on object obj; 0 or -1. */
+static int put_string_attr(hid_t obj, const char *name, const char *value) {
+  hid_t ty = H5Tcopy(H5T_C_S1), sp = H5Screate(H5S_SCALAR), a = -1;
+  int rc = -1;
+  if (ty >= 0 && sp >= 0 && H5Tset_size(ty, H5T_VARIABLE) >= 0 &&
+      H5Tset_cset(ty, H5T_CSET_UTF8) >= 0 &&
+      (a = H5Acreate2(obj, name, ty, sp, H5P_DEFAULT, H5P_DEFAULT)) >= 0)
+    rc = H5Awrite(a, ty, &value) < 0 ? -1 : 0;
+  if (a >= 0) H5Aclose(a);
+  if (sp >= 0) H5Sclose(sp);
+  if (ty >= 0) H5Tclose(ty);
+  return rc;
+}
+
+/* Group k of the memory sink into file f: a dataset per column; 0 or -1. */
+static int write_table(hid_t f, const an_sink *mem, an_table k) {
+  int nrow = 0, ncol = 0;
+  const char *const *cols = NULL;
+  const double *v = an_sink_memory_table(mem, k, &nrow, &ncol, &cols);
+  if (!v) return 0; /* the run has no such table */
+  hid_t g = H5Gcreate2(f, an_table_name(k), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (g < 0) return -1;
+  size_t len = 1;
+  for (int j = 0; j < ncol; j++) len += strlen(cols[j]) + 1;
+  char *names = malloc(len);
+  double *col = malloc(sizeof(double) * (size_t)(nrow > 0 ? nrow : 1));
+  int rc = names && col ? 0 : -1;
+  if (!rc) {
+    names[0] = '\0';
+    for (int j = 0; j < ncol; j++) strcat(strcat(names, j ? "," : ""), cols[j]);
+    rc = put_string_attr(g, "columns", names);
+  }
+  hsize_t dim = (hsize_t)nrow;
+  for (int j = 0; j < ncol && !rc; j++) {
+    for (int i = 0; i < nrow; i++) col[i] = v[(size_t)i * (size_t)ncol + (size_t)j];
+    hid_t sp = H5Screate_simple(1, &dim, NULL), d = -1;
+    rc = -1;
+    if (sp >= 0 &&
+        (d = H5Dcreate2(g, cols[j], H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) >= 0 &&
+        H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) >= 0)
+      rc = put_string_attr(d, "units", unit_of(cols[j]));
+    if (d >= 0) H5Dclose(d);
+    if (sp >= 0) H5Sclose(sp);
+  }
+  free(names);
+  free(col);
+  H5Gclose(g);
+  return rc;
+}
+
+/* Lock the directory, keep the configuration's text, start the memory tables. */
+static int h5_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
+                    size_t errlen) {
+  hdf5_sink *o = (hdf5_sink *)s;
+  if ((o->lock = an_outdir_lock(o->dir, err, errlen)) < 0) return -1;
+  free(o->config);
+  if (!(o->config = an_config_yaml(cfg))) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  return o->mem->begin(o->mem, lay, cfg, err, errlen);
+}
+
+/* Keep the rows until the end. */
+static int h5_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
+                   size_t errlen) {
+  hdf5_sink *o = (hdf5_sink *)s;
+  return o->mem->rows(o->mem, k, nrow, v, err, errlen);
+}
+
+/* Write run.h5 under its temporary name, then rename it into place. */
+static int h5_end(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
+  hdf5_sink *o = (hdf5_sink *)s;
+  char tmp[4200], fin[4200];
+  snprintf(tmp, sizeof tmp, "%s/.run.h5.tmp", o->dir);
+  snprintf(fin, sizeof fin, "%s/run.h5", o->dir);
+  char *json = an_run_summary_json(sum, 1);
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported here, one line */
+  hid_t f = json ? H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT) : -1;
+  int rc = f < 0 || put_string_attr(f, "config", o->config) ||
+           put_string_attr(f, "summary", json);
+  for (int k = 0; k < AN_NTAB && !rc; k++) rc = write_table(f, o->mem, (an_table)k);
+  if (f >= 0 && H5Fclose(f) < 0) rc = -1;
+  free(json);
+  if (rc) {
+    int e = errno;
+    unlink(tmp);
+    snprintf(err, errlen, "%s: cannot write%s%s (the run's files were removed)", fin,
+             e ? ": " : "", e ? strerror(e) : "");
+    return -1;
+  }
+  if (rename(tmp, fin)) {
+    snprintf(err, errlen, "%s: cannot rename into place: %s", fin, strerror(errno));
+    unlink(tmp);
+    return -1;
+  }
+  return 0;
+}
+
+/* Release the sink and its tables. */
+static void h5_destroy(an_sink *s) {
+  hdf5_sink *o = (hdf5_sink *)s;
+  an_sink_free(o->mem);
+  free(o->config);
+  if (o->lock >= 0) close(o->lock);
+  free(o);
+}
+
+/* An HDF5 sink for directory dir (made at the run's start). */
+an_sink *an_sink_hdf5(const char *dir, char *err, size_t errlen) {
+  if (strlen(dir) >= 4000) {
+    snprintf(err, errlen, "%.60s...: the output directory's name is too long", dir);
+    return NULL;
+  }
+  hdf5_sink *o = calloc(1, sizeof *o);
+  if (o) o->mem = an_sink_memory();
+  if (!o || !o->mem) {
+    free(o);
+    snprintf(err, errlen, "out of memory");
+    return NULL;
+  }
+  o->base.begin = h5_begin;
+  o->base.rows = h5_rows;
+  o->base.end = h5_end;
+  o->base.destroy = h5_destroy;
+  o->lock = -1;
+  snprintf(o->dir, sizeof o->dir, "%s", dir);
+  return &o->base;
+}
+
+/* ----------------------------------------------------------------- reading */
+
+/* The string attribute name of object obj (malloc'd), or NULL. */
+static char *get_string_attr(hid_t obj, const char *name) {
+  if (H5Aexists(obj, name) <= 0) return NULL;
+  hid_t a = H5Aopen(obj, name, H5P_DEFAULT), ty = a >= 0 ? H5Aget_type(a) : -1, mt = -1;
+  char *out = NULL;
+  if (ty >= 0 && H5Tget_class(ty) == H5T_STRING && H5Tis_variable_str(ty) > 0) {
+    mt = H5Tcopy(H5T_C_S1);
+    H5Tset_size(mt, H5T_VARIABLE);
+    H5Tset_cset(mt, H5Tget_cset(ty));
+    char *p = NULL;
+    if (H5Aread(a, mt, &p) >= 0 && p) {
+      out = strdup(p);
+      H5free_memory(p);
+    }
+  }
+  if (mt >= 0) H5Tclose(mt);
+  if (ty >= 0) H5Tclose(ty);
+  if (a >= 0) H5Aclose(a);
+  return out;
+}
+
+/* Attribute name ("config", "summary") of the root of run file path, malloc'd;
+ * NULL with a message in err. */
+char *an_hdf5_read_attr(const char *path, const char *name, char *err, size_t errlen) {
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) {
+    snprintf(err, errlen, "%s: not an HDF5 file that can be read", path);
+    return NULL;
+  }
+  char *s = get_string_attr(f, name);
+  H5Fclose(f);
+  if (!s) snprintf(err, errlen, "%s: no string attribute '%s' at the root", path, name);
+  return s;
+}
+
+/* Table k of run file path: *nrow x *ncol doubles, row-major, and the column
+ * names (*cols, one malloc'd block, an array of ncol pointers then the
+ * text), both released with free.  0; 1 when the file has no such table;
+ * -1 with a message in err. */
+int an_hdf5_read_table(const char *path, an_table k, int *nrow, int *ncol, char ***cols,
+                       double **v, char *err, size_t errlen) {
+  *nrow = *ncol = 0;
+  *cols = NULL;
+  *v = NULL;
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) {
+    snprintf(err, errlen, "%s: not an HDF5 file that can be read", path);
+    return -1;
+  }
+  const char *gname = an_table_name(k);
+  if (H5Lexists(f, gname, H5P_DEFAULT) <= 0) { H5Fclose(f); return 1; }
+  hid_t g = H5Gopen2(f, gname, H5P_DEFAULT);
+  char *names = g >= 0 ? get_string_attr(g, "columns") : NULL;
+  int rc = -1;
+  if (!names) {
+    snprintf(err, errlen, "%s: group %s: no attribute 'columns'", path, gname);
+    goto out;
+  }
+  int n = 1;
+  for (const char *p = names; *p; p++) n += *p == ',';
+  size_t tl = strlen(names) + 1;
+  char **c = malloc(sizeof(char *) * (size_t)n + tl);
+  if (!c) { snprintf(err, errlen, "out of memory"); goto out; }
+  char *text = memcpy((char *)(c + n), names, tl);
+  for (int j = 0; j < n; j++) {
+    c[j] = text;
+    text += strcspn(text, ",");
+    if (*text) *text++ = '\0';
+  }
+  *cols = c;
+  *ncol = n;
+  for (int j = 0; j < n; j++) {
+    hid_t d = H5Dopen2(g, c[j], H5P_DEFAULT), sp = d >= 0 ? H5Dget_space(d) : -1;
+    hsize_t dim = 0;
+    int ok = sp >= 0 && H5Sget_simple_extent_ndims(sp) == 1 &&
+             H5Sget_simple_extent_dims(sp, &dim, NULL) == 1;
+    if (ok && j == 0) {
+      *nrow = (int)dim;
+      if (!(*v = malloc(sizeof(double) * (dim ? dim : 1) * (size_t)n))) ok = 0;
+    }
+    double *col = ok && (int)dim == *nrow ? malloc(sizeof(double) * (dim ? dim : 1)) : NULL;
+    ok = col && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) >= 0;
+    for (hsize_t i = 0; ok && i < dim; i++) (*v)[i * (size_t)n + (size_t)j] = col[i];
+    free(col);
+    if (sp >= 0) H5Sclose(sp);
+    if (d >= 0) H5Dclose(d);
+    if (!ok) {
+      snprintf(err, errlen, "%s: %s/%s: not a readable 1-D dataset of %d numbers", path, gname,
+               c[j], *nrow);
+      goto out;
+    }
+  }
+  rc = 0;
+out:
+  if (rc) {
+    free(*cols);
+    free(*v);
+    *cols = NULL;
+    *v = NULL;
+    *nrow = *ncol = 0;
+  }
+  free(names);
+  if (g >= 0) H5Gclose(g);
+  H5Fclose(f);
+  return rc;
+}
