@@ -1,4 +1,5 @@
-/* The run files (README "The files"): one CSV per table with a header row,
+/* The run files (README "The files"): one CSV per table with a header row
+ * (numbers in their shortest round-trip digits),
  * config.yaml and summary.json.  The directory is made with its parents and
  * locked (flock) for the run; every file is written under a hidden temporary
  * name, .NAME.tmp, and renamed into place at the end.  After a write error
@@ -14,6 +15,7 @@
 #include <unistd.h>
 
 #include "anguilla.h"
+#include "numfmt.h"
 #include "outdir.h"
 
 enum { F_CONFIG = AN_NTAB, F_SUMMARY, F_N };
@@ -134,16 +136,27 @@ static int files_begin(an_sink *s, const an_run_layout *lay, const an_config *cf
   return 0;
 }
 
-/* Rows as CSV at full precision (%.17g reads back to the same double). */
+/* Rows as CSV, each number in its shortest digits that read back to the same
+ * double (numfmt.c), a row at a time. */
 static int files_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
                       size_t errlen) {
   files_sink *o = (files_sink *)s;
   FILE *f = o->f[k];
   if (o->failed || !f) goto bad;
   errno = 0;
-  for (int i = 0; i < nrow; i++, v += o->ncol[k]) {
-    for (int j = 0; j < o->ncol[k]; j++) fprintf(f, j ? ",%.17g" : "%.17g", v[j]);
-    fputc('\n', f);
+  char line[33 * 256];
+  int nc = o->ncol[k];
+  for (int i = 0; i < nrow; i++, v += nc) {
+    size_t len = 0;
+    for (int j = 0; j < nc; j++) {
+      if (len + 33 > sizeof line) {
+        fwrite(line, 1, len, f);
+        len = 0;
+      }
+      len += (size_t)an_fmt_double(v[j], line + len);
+      line[len++] = j + 1 < nc ? ',' : '\n';
+    }
+    fwrite(line, 1, len, f);
   }
   if (ferror(f)) write_failed(o, k);
   if (!o->failed) return 0;
