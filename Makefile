@@ -8,10 +8,14 @@ CFLAGS  ?= -O3 -g
 # mode contracts no FMA and no reduction is reordered)
 ARCH    ?=
 LAYERS   = engine chain config io run
+# libhdf5 is loaded when a run writes or reads run.h5 (src/io/sink_hdf5.c):
+# its header at build time, its soname found here
 HDF5_CFLAGS := $(shell pkg-config --cflags hdf5 2>/dev/null)
-HDF5_LIBS   := $(shell pkg-config --libs hdf5 2>/dev/null || echo -lhdf5)
-override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS)
-LDLIBS   = -lyaml -lgsl -lgslcblas $(HDF5_LIBS) -lm
+HDF5_SONAME := $(shell f=$$(pkg-config --variable=libdir hdf5 2>/dev/null); \
+                 for d in $$f $$(pkg-config --libs-only-L hdf5 2>/dev/null | sed 's/-L//g'); do \
+                 objdump -p $$d/libhdf5.so 2>/dev/null | sed -n 's/ *SONAME *//p'; done | head -1)
+override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS) $(if $(HDF5_SONAME),-DAN_HDF5_SONAME='"$(HDF5_SONAME)"')
+LDLIBS   = -lyaml -lgsl -lgslcblas -ldl -lpthread -lm
 BUILD   ?= build
 # the shared library: libanguilla.so.$(SOVER) -> libanguilla.so.$(VERSION)
 VERSION := $(shell sed -n 's/^\#define AN_VERSION "\(.*\)"/\1/p' include/anguilla/config.h)
@@ -64,7 +68,7 @@ install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
 	install -m 644 include/anguilla.h include/anguilla_chain.h $(DESTDIR)$(PREFIX)/include/
 	install -m 644 include/anguilla/*.h $(DESTDIR)$(PREFIX)/include/anguilla/
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@VERSION@|$(VERSION)|' \
-	  -e 's|@HDF5_LIBS@|$(HDF5_LIBS)|' scripts/anguilla.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/anguilla.pc
+	  scripts/anguilla.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/anguilla.pc
 
 # the Python package in $(BUILD)/python (PYTHONPATH=$(BUILD)/python), with
 # the shared library beside its modules
@@ -99,8 +103,13 @@ test: $(TESTS) $(BUILD)/anguilla
 
 $(BUILD)/bench: bench/bench.c $(BUILD)/libanguilla.a
 	$(CC) $(CFLAGS) $< $(BUILD)/libanguilla.a $(LDLIBS) -o $@
-bench: $(BUILD)/bench
+# the library (bench/bench.c), then the Python package and the CLI end to end
+# (python/bench/bench.py: anguilla.run's overhead, a Python gait per shape,
+# four threads, csv and hdf5 files)
+bench: $(BUILD)/bench $(BUILD)/anguilla python
 	$(BUILD)/bench
+	@if [ -z "$(PYTHON)" ]; then echo "make bench: the Python part SKIPPED: no python3 with cffi, numpy and pytest"; \
+	else ANGUILLA=$(BUILD)/anguilla PYTHONPATH=$(BUILD)/python $(PYTHON) python/bench/bench.py; fi
 
 # side by side with MuJoCo (docs/benchmarks.md): installs libmujoco-dev where
 # missing (bench/mujoco/install.sh); the library and its tests never need it

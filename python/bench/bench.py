@@ -1,0 +1,146 @@
+"""make bench, second part: the Python package and the CLI end to end, best
+of repeated runs (docs/performance.md).
+
+1. anguilla.run over the C library's an_run (memory sink) on the spiral example;
+2. the cost of a Python gait callback per body shape;
+3. four threads against the same four runs one after the other;
+4. the CLI's spiral example end to end, files included: csv and hdf5."""
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import numpy as np
+
+import anguilla
+from anguilla._lib import ffi, lib
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+SPIRAL = os.path.join(ROOT, "examples", "spiral.yaml")
+CLI = os.environ.get("ANGUILLA", os.path.join(ROOT, "build", "anguilla"))
+REPS = int(os.environ.get("BENCH_REPS", "15"))
+
+
+def best(fn, reps=REPS):
+    """The least wall time of fn() over reps calls [s]."""
+    t = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fn()
+        t.append(time.perf_counter() - t0)
+    return min(t)
+
+
+def c_run(c):
+    """an_run into a memory sink, as the C library's own caller would."""
+    sink, summ = lib.an_sink_memory(), lib.an_run_summary_new()
+    err = ffi.new("char[256]")
+    lib.an_run(c, sink, ffi.NULL, summ, err, 256)
+    lib.an_run_summary_delete(summ)
+    lib.an_sink_free(sink)
+
+
+def overhead():
+    """Section 1."""
+    cfg = anguilla.load(SPIRAL)
+    c = cfg._resolved()
+    tc, tp = best(lambda: c_run(c)), best(lambda: anguilla.run(cfg))
+    print("1. anguilla.run over an_run (memory sink), the spiral example (10 s, 81 nodes)")
+    print("   an_run (C)          %8.2f ms   %6.0f x real time" % (1e3 * tc, 10 / tc))
+    print("   anguilla.run        %8.2f ms   %6.0f x real time   overhead %+.1f %%"
+          % (1e3 * tp, 10 / tp, 100 * (tp / tc - 1)))
+
+
+def gait_cost():
+    """Section 2: a Python law against the same law built in, no phase cache
+    (the ramp lasts the whole run), per call of the law (one body shape)."""
+    sets = {"gait.type": "propulsion", "gait.t_ramp": 3.0, "numerics.t_end": 3.0,
+            "output.snapshots": [3.0]}
+    a1, a2, a3 = 1.0, -0.75, 1.0
+
+    def law(X, t):
+        """The propulsion law, eqs. 67-69 (ramp h_o over [0, 3] s)."""
+        s = t / 3.0
+        h = (s - np.sin(2 * np.pi * s) / (2 * np.pi), (1 - np.cos(2 * np.pi * s)) / 3.0,
+             2 * np.pi * np.sin(2 * np.pi * s) / 9.0)
+        ph = 2 * np.pi * (X - t)
+        h1, h1d = np.sin(ph), -2 * np.pi * np.cos(ph)
+        al = a1 * X * X + a2 * X + a3
+        K = np.zeros((len(X), 3)); Kd = np.zeros_like(K); Kdd = np.zeros_like(K)
+        K[:, 2] = h[0] * al * h1
+        Kd[:, 2] = h[1] * al * h1 + h[0] * al * h1d
+        Kdd[:, 2] = h[2] * al * h1 + 2 * h[1] * al * h1d - h[0] * al * 4 * np.pi ** 2 * h1
+        return K, Kd, Kdd
+
+    calls = [0]
+
+    def counted(X, t):
+        calls[0] += 1
+        return law(X, t)
+
+    built = anguilla.load(SPIRAL, set=sets)
+    py = anguilla.load(SPIRAL, set=sets).set_gait(counted)
+    anguilla.run(py)
+    n = calls[0]
+    tb, tpy = best(lambda: anguilla.run(built), 7), best(lambda: anguilla.run(py), 7)
+    X = np.linspace(0, 2, 161)
+    tl = best(lambda: law(X, 1.234), 200)
+    print("2. A Python gait (propulsion, 81 nodes, 3 s, %d shapes of 161 points)" % n)
+    print("   built-in law        %8.2f ms" % (1e3 * tb))
+    print("   Python law          %8.2f ms   %.1f us per shape (the numpy law alone %.1f us)"
+          % (1e3 * tpy, 1e6 * (tpy - tb) / n, 1e6 * tl))
+
+
+def threads():
+    """Section 3."""
+    cfgs = [anguilla.load(SPIRAL, set={"gait.wavelength": w}) for w in (0.8, 0.9, 1.0, 1.1)]
+
+    def serial():
+        for c in cfgs:
+            anguilla.run(c)
+
+    def parallel():
+        th = [threading.Thread(target=anguilla.run, args=(c,)) for c in cfgs]
+        for t in th:
+            t.start()
+        for t in th:
+            t.join()
+
+    ts, tp = best(serial, 5), best(parallel, 5)
+    print("3. Four spiral runs, %d processors" % len(os.sched_getaffinity(0)))
+    print("   one after the other %8.2f ms" % (1e3 * ts))
+    print("   four threads        %8.2f ms   speed-up %.2f" % (1e3 * tp, ts / tp))
+
+
+def cli():
+    """Section 4: wall and CPU time of the whole program, files included."""
+    print("4. The CLI's spiral example end to end (anguilla run, files written, 10 s simulated)")
+    with tempfile.TemporaryDirectory() as d:
+        for fmt in ("csv", "hdf5"):
+            out = os.path.join(d, fmt)
+            walls, cpus = [], []
+            for _ in range(REPS):
+                r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                t0 = time.perf_counter()
+                subprocess.run([CLI, "run", SPIRAL, "-o", out, "-q", "--set",
+                                "output.format=" + fmt], check=True)
+                walls.append(time.perf_counter() - t0)
+                r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpus.append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
+            size = sum(os.path.getsize(os.path.join(out, f)) for f in os.listdir(out))
+            w = min(walls)
+            print("   %-5s %8.2f ms wall (%6.0f x real time), %6.2f ms CPU, %.2f MB"
+                  % (fmt, 1e3 * w, 10 / w, 1e3 * min(cpus), size / 1e6))
+
+
+if __name__ == "__main__":
+    print("anguilla %s: the Python package and the CLI end to end, best of %d"
+          % (anguilla.__version__, REPS))
+    print("   (load average %.1f on %d processors)\n" % (os.getloadavg()[0], os.cpu_count()))
+    for f in (overhead, gait_cost, threads, cli):
+        f()
+        print()
+    sys.stdout.flush()
