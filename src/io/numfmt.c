@@ -16,6 +16,7 @@
 #include <float.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -124,16 +125,20 @@ int an_fmt_double(double x, char *buf) {
   double a = fabs(x);
   if (!isfinite(x) || a < DBL_MIN) return fmt_tried(x, buf);
   pthread_once(&pow10_once, pow10_init);
-  int e2;
-  frexp(a, &e2); /* a = f 2^e2, f in [0.5, 1) */
+  uint64_t bits;
+  memcpy(&bits, &a, sizeof bits);
+  int e2 = (int)(bits >> 52) - 1022; /* a = f 2^e2, f in [0.5, 1) */
   int k = (int)floor((e2 - 1) * 0.30102999566398120); /* 10^k <= a, or one too high */
   long double y = (long double)a * pow10_tab[16 - k - SCALE_MIN];
   if (y < 1e16L) k--, y = (long double)a * pow10_tab[16 - k - SCALE_MIN];
   if (y >= 1e17L) k++, y = (long double)a * pow10_tab[16 - k - SCALE_MIN];
   if (y < 1e16L || y >= 1e17L) return fmt_tried(x, buf); /* at a power of ten */
-  /* half an ulp of x in units of y; the smaller one below a power of two */
-  long double h = ldexpl(pow10_tab[16 - k - SCALE_MIN], e2 - 54);
-  if (frexp(a, &e2) == 0.5) h *= 0.5;
+  /* half the gap to the double below a, in units of y: half an ulp, or the
+   * smaller half below a power of two (exact: a less its neighbour) */
+  uint64_t down = bits - 1;
+  double prev;
+  memcpy(&prev, &down, sizeof prev);
+  long double h = 0.5L * (long double)(a - prev) * pow10_tab[16 - k - SCALE_MIN];
   unsigned long long Y = (unsigned long long)y;
   long double f = y - (long double)Y;
   int n = 15, m;

@@ -56,7 +56,7 @@ static void h5_load(void) {
                          "libhdf5_serial.so", "libhdf5.so"};
   void *lib = NULL;
   for (size_t i = 0; !lib && i < sizeof names / sizeof names[0]; i++)
-    lib = dlopen(names[i], RTLD_NOW | RTLD_LOCAL);
+    lib = dlopen(names[i], RTLD_LAZY | RTLD_LOCAL);
   if (!lib) {
     snprintf(h5.why, sizeof h5.why, "output.format: hdf5 needs libhdf5 (%s), not found: %s",
              AN_HDF5_SONAME, dlerror());
