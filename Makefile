@@ -35,7 +35,7 @@ APP_SRC  = $(wildcard app/*.c)
 APP_OBJ  = $(patsubst app/%.c,$(BUILD)/obj/app_%.o,$(APP_SRC))
 TESTS    = $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 
-.PHONY: all build shared install python test-python test-install test bench bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
+.PHONY: all build shared install python test-python test-install arch-check test bench bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
 all: build
 build: $(BUILD)/anguilla
 
@@ -75,11 +75,21 @@ install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
 python: shared
 	@mkdir -p $(BUILD)/python/anguilla
 	cp python/anguilla/*.py $(BUILD)/python/anguilla/
+	cp python/pyproject.toml $(BUILD)/python/
 	cp $(BUILD)/libanguilla.so.$(VERSION) $(BUILD)/python/anguilla/$(SONAME)
 
 # the installed library through pkg-config (tests/install_check.sh)
 test-install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
 	sh tests/install_check.sh $(BUILD)
+# the portable build and the AVX2 one give the same bytes on the four examples
+arch-check: $(BUILD)/anguilla
+	$(MAKE) --no-print-directory BUILD=$(BUILD)-avx2 ARCH=-mavx2 $(BUILD)-avx2/anguilla
+	@for e in examples/*.yaml; do n=$$(basename $$e .yaml); \
+	  $(BUILD)/anguilla run $$e -o $(BUILD)/arch/portable/$$n -q && \
+	  $(BUILD)-avx2/anguilla run $$e -o $(BUILD)/arch/avx2/$$n -q || exit 1; \
+	  for f in head torque fields body; do cmp $(BUILD)/arch/portable/$$n/$$f.csv \
+	    $(BUILD)/arch/avx2/$$n/$$f.csv || { echo "arch-check: $$n/$$f.csv differs"; exit 1; }; done; \
+	  echo "arch-check: $$n: the same bytes"; done
 # the Python package's tests (pytest); a clear skip without the modules
 test-python: python $(BUILD)/anguilla
 	@if [ -z "$(PYTHON)" ]; then echo "make test: Python tests SKIPPED: no python3 with cffi, numpy and pytest (sh scripts/install-deps.sh)"; \
@@ -179,4 +189,4 @@ deps:
 	sh scripts/install-deps.sh
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)
+	rm -rf $(BUILD) $(BUILD)-avx2 $(ASAN_BUILD) $(FUZZ_BUILD)
