@@ -4,7 +4,8 @@ of repeated runs (docs/performance.md).
 1. anguilla.run over the C library's an_run (memory sink) on the spiral example;
 2. the cost of a Python gait callback per body shape;
 3. four threads against the same four runs one after the other;
-4. the CLI's spiral example end to end, files included: csv and hdf5."""
+4. the same run into memory, CSV files and run.h5, in the process;
+5. the CLI's spiral example end to end, files included: csv and hdf5."""
 import os
 import resource
 import subprocess
@@ -24,14 +25,16 @@ CLI = os.environ.get("ANGUILLA", os.path.join(ROOT, "build", "anguilla"))
 REPS = int(os.environ.get("BENCH_REPS", "15"))
 
 
-def best(fn, reps=REPS):
-    """The least wall time of fn() over reps calls [s]."""
-    t = []
+def best(*fns, reps=REPS):
+    """The least wall time of each fn() over reps calls, interleaved so that
+    the machine's load weighs on each alike [s]."""
+    t = [[] for _ in fns]
     for _ in range(reps):
-        t0 = time.perf_counter()
-        fn()
-        t.append(time.perf_counter() - t0)
-    return min(t)
+        for f, ti in zip(fns, t):
+            t0 = time.perf_counter()
+            f()
+            ti.append(time.perf_counter() - t0)
+    return [min(ti) for ti in t] if len(fns) > 1 else min(t[0])
 
 
 def c_run(c):
@@ -47,7 +50,7 @@ def overhead():
     """Section 1."""
     cfg = anguilla.load(SPIRAL)
     c = cfg._resolved()
-    tc, tp = best(lambda: c_run(c)), best(lambda: anguilla.run(cfg))
+    tc, tp = best(lambda: c_run(c), lambda: anguilla.run(cfg))
     print("1. anguilla.run over an_run (memory sink), the spiral example (10 s, 81 nodes)")
     print("   an_run (C)          %8.2f ms   %6.0f x real time" % (1e3 * tc, 10 / tc))
     print("   anguilla.run        %8.2f ms   %6.0f x real time   overhead %+.1f %%"
@@ -85,9 +88,9 @@ def gait_cost():
     py = anguilla.load(SPIRAL, set=sets).set_gait(counted)
     anguilla.run(py)
     n = calls[0]
-    tb, tpy = best(lambda: anguilla.run(built), 7), best(lambda: anguilla.run(py), 7)
+    tb, tpy = best(lambda: anguilla.run(built), lambda: anguilla.run(py), reps=7)
     X = np.linspace(0, 2, 161)
-    tl = best(lambda: law(X, 1.234), 200)
+    tl = best(lambda: law(X, 1.234), reps=200)
     print("2. A Python gait (propulsion, 81 nodes, 3 s, %d shapes of 161 points)" % n)
     print("   built-in law        %8.2f ms" % (1e3 * tb))
     print("   Python law          %8.2f ms   %.1f us per shape (the numpy law alone %.1f us)"
@@ -109,15 +112,41 @@ def threads():
         for t in th:
             t.join()
 
-    ts, tp = best(serial, 5), best(parallel, 5)
+    ts, tp = best(serial, parallel, reps=5)
     print("3. Four spiral runs, %d processors" % len(os.sched_getaffinity(0)))
     print("   one after the other %8.2f ms" % (1e3 * ts))
     print("   four threads        %8.2f ms   speed-up %.2f" % (1e3 * tp, ts / tp))
 
 
+def sinks():
+    """Section 4: the same run in the process into each sink (libhdf5 loaded
+    by a first run): what writing the files costs."""
+    c = anguilla.load(SPIRAL)._resolved()
+    err = ffi.new("char[512]")
+    with tempfile.TemporaryDirectory() as d:
+
+        def into(make):
+            def go():
+                sink, summ = make(), lib.an_run_summary_new()
+                lib.an_run(c, sink, ffi.NULL, summ, err, 512)
+                lib.an_run_summary_delete(summ)
+                lib.an_sink_free(sink)
+            return go
+
+        csv = into(lambda: lib.an_sink_files(os.path.join(d, "csv").encode(), err, 512))
+        h5 = into(lambda: lib.an_sink_hdf5(os.path.join(d, "h5").encode(), err, 512))
+        mem = into(lib.an_sink_memory)
+        h5()
+        tm, tc, th = best(mem, csv, h5)
+    print("4. The spiral example into each sink, in the process (an_run)")
+    print("   memory              %8.2f ms" % (1e3 * tm))
+    print("   csv files           %8.2f ms   files %+.2f ms" % (1e3 * tc, 1e3 * (tc - tm)))
+    print("   run.h5              %8.2f ms   file  %+.2f ms" % (1e3 * th, 1e3 * (th - tm)))
+
+
 def cli():
-    """Section 4: wall and CPU time of the whole program, files included."""
-    print("4. The CLI's spiral example end to end (anguilla run, files written, 10 s simulated)")
+    """Section 5: wall and CPU time of the whole program, files included."""
+    print("5. The CLI's spiral example end to end (anguilla run, files written, 10 s simulated)")
     with tempfile.TemporaryDirectory() as d:
         for fmt in ("csv", "hdf5"):
             out = os.path.join(d, fmt)
@@ -140,7 +169,7 @@ if __name__ == "__main__":
     print("anguilla %s: the Python package and the CLI end to end, best of %d"
           % (anguilla.__version__, REPS))
     print("   (load average %.1f on %d processors)\n" % (os.getloadavg()[0], os.cpu_count()))
-    for f in (overhead, gait_cost, threads, cli):
+    for f in (overhead, gait_cost, threads, sinks, cli):
         f()
         print()
     sys.stdout.flush()
