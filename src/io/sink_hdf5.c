@@ -37,6 +37,8 @@ static struct {
   char why[300];
 } h5;
 static pthread_once_t h5_once = PTHREAD_ONCE_INIT;
+/* one thread in libhdf5 at a time (Debian's serial build is not thread-safe) */
+static pthread_mutex_t h5_lock = PTHREAD_MUTEX_INITIALIZER;
 
 #ifndef AN_HDF5_SONAME
 #define AN_HDF5_SONAME "libhdf5_serial.so.103"
@@ -216,7 +218,7 @@ static int h5_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
 }
 
 /* Write run.h5 under its temporary name, then rename it into place. */
-static int h5_end(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
+static int h5_write(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
   hdf5_sink *o = (hdf5_sink *)s;
   char tmp[4200], fin[4200];
   snprintf(tmp, sizeof tmp, "%s/.run.h5.tmp", o->dir);
@@ -242,6 +244,14 @@ static int h5_end(an_sink *s, const an_run_summary *sum, char *err, size_t errle
     return -1;
   }
   return 0;
+}
+
+/* h5_write holding the library's lock. */
+static int h5_end(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
+  pthread_mutex_lock(&h5_lock);
+  int rc = h5_write(s, sum, err, errlen);
+  pthread_mutex_unlock(&h5_lock);
+  return rc;
 }
 
 /* Release the sink and its tables. */
@@ -302,14 +312,16 @@ static char *get_string_attr(hid_t obj, const char *name) {
  * NULL with a message in err. */
 char *an_hdf5_read_attr(const char *path, const char *name, char *err, size_t errlen) {
   if (h5_ready(err, errlen)) return NULL;
+  pthread_mutex_lock(&h5_lock);
   h5.H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
   hid_t f = h5.H5Fopen(path, 0x0000u /* H5F_ACC_RDONLY */, H5P_DEFAULT);
+  char *s = f >= 0 ? get_string_attr(f, name) : NULL;
+  if (f >= 0) h5.H5Fclose(f);
+  pthread_mutex_unlock(&h5_lock);
   if (f < 0) {
     snprintf(err, errlen, "%s: not an HDF5 file that can be read", path);
     return NULL;
   }
-  char *s = get_string_attr(f, name);
-  h5.H5Fclose(f);
   if (!s) snprintf(err, errlen, "%s: no string attribute '%s' at the root", path, name);
   return s;
 }
@@ -318,12 +330,8 @@ char *an_hdf5_read_attr(const char *path, const char *name, char *err, size_t er
  * names (*cols, one malloc'd block, an array of ncol pointers then the
  * text), both released with free.  0; 1 when the file has no such table;
  * -1 with a message in err. */
-int an_hdf5_read_table(const char *path, an_table k, int *nrow, int *ncol, char ***cols,
-                       double **v, char *err, size_t errlen) {
-  *nrow = *ncol = 0;
-  *cols = NULL;
-  *v = NULL;
-  if (h5_ready(err, errlen)) return -1;
+static int read_table(const char *path, an_table k, int *nrow, int *ncol, char ***cols,
+                      double **v, char *err, size_t errlen) {
   h5.H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
   hid_t f = h5.H5Fopen(path, 0x0000u /* H5F_ACC_RDONLY */, H5P_DEFAULT);
   if (f < 0) {
@@ -385,5 +393,18 @@ out:
   free(names);
   if (g >= 0) h5.H5Gclose(g);
   h5.H5Fclose(f);
+  return rc;
+}
+
+/* read_table holding the library's lock. */
+int an_hdf5_read_table(const char *path, an_table k, int *nrow, int *ncol, char ***cols,
+                       double **v, char *err, size_t errlen) {
+  *nrow = *ncol = 0;
+  *cols = NULL;
+  *v = NULL;
+  if (h5_ready(err, errlen)) return -1;
+  pthread_mutex_lock(&h5_lock);
+  int rc = read_table(path, k, nrow, ncol, cols, v, err, errlen);
+  pthread_mutex_unlock(&h5_lock);
   return rc;
 }
