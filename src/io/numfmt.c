@@ -39,9 +39,14 @@ static int fmt_tried(double x, char *buf) {
 #define SCALE_MAX 340
 static long double pow10_tab[SCALE_MAX - SCALE_MIN + 1]; /* 10^s, correctly rounded */
 static pthread_once_t pow10_once = PTHREAD_ONCE_INIT;
+static int extended; /* long double arithmetic really has 64 bits (not under valgrind) */
 
-/* Fill the table of powers of ten, each correctly rounded (strtold). */
+/* Fill the table of powers of ten, each correctly rounded (strtold), and
+ * check that the arithmetic is extended (valgrind computes long doubles
+ * as doubles: then every number is printed by trying). */
 static void pow10_init(void) {
+  volatile long double one = 1, tiny = 0x1p-63L;
+  extended = one + tiny != one;
   for (int s = SCALE_MIN; s <= SCALE_MAX; s++) {
     char t[16];
     snprintf(t, sizeof t, "1e%d", s);
@@ -125,6 +130,7 @@ int an_fmt_double(double x, char *buf) {
   double a = fabs(x);
   if (!isfinite(x) || a < DBL_MIN) return fmt_tried(x, buf);
   pthread_once(&pow10_once, pow10_init);
+  if (!extended) return fmt_tried(x, buf);
   uint64_t bits;
   memcpy(&bits, &a, sizeof bits);
   int e2 = (int)(bits >> 52) - 1022; /* a = f 2^e2, f in [0.5, 1) */
