@@ -5,6 +5,8 @@ import math
 import os
 import re
 
+import pytest
+
 from conftest import ROOT, cli_run
 
 
@@ -15,6 +17,8 @@ def blocks():
 
 
 def test_docs_python_blocks_run(anguilla, tmp_path, monkeypatch):
+    for m in ("scipy", "matplotlib", "h5py"):  # Debian's python3-* (scripts/install-deps.sh)
+        pytest.importorskip(m)
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", "Agg")
     os.symlink(os.path.join(ROOT, "examples"), tmp_path / "examples")
