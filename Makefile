@@ -1,17 +1,35 @@
 # anguilla: make build | test | bench | example | examples | clean
 #           | sanitize | valgrind | fuzz | fuzz-smoke (docs/reliability.md)
+#           | shared | install PREFIX=... | python (docs/python.md)
 CC      ?= cc
 CFLAGS  ?= -O3 -g
-# AVX2 where the processor has it (results are the same bits: ISO C mode
-# contracts no FMA and no reduction is reordered)
-ARCH    ?= $(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo -mavx2)
+# Portable by default (any x86-64, aarch64): `make ARCH=-mavx2` opts in to
+# AVX2 (docs/performance.md: the cost, and the same bits either way: ISO C
+# mode contracts no FMA and no reduction is reordered)
+ARCH    ?=
 LAYERS   = engine chain config io run sweep
-override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS))
-LDLIBS   = -lyaml -lgsl -lgslcblas -lnlopt -lm -pthread
+# libhdf5 is loaded when a run writes or reads run.h5 (src/io/sink_hdf5.c):
+# its header at build time, its soname found here
+HDF5_CFLAGS := $(shell pkg-config --cflags hdf5 2>/dev/null)
+HDF5_SONAME := $(shell f=$$(pkg-config --variable=libdir hdf5 2>/dev/null); \
+                 for d in $$f $$(pkg-config --libs-only-L hdf5 2>/dev/null | sed 's/-L//g'); do \
+                 objdump -p $$d/libhdf5.so 2>/dev/null | sed -n 's/ *SONAME *//p'; done | head -1)
+override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS) $(if $(HDF5_SONAME),-DAN_HDF5_SONAME='"$(HDF5_SONAME)"')
+LDLIBS   = -lyaml -lgsl -lgslcblas -lnlopt -ldl -lm -pthread
 BUILD   ?= build
+# the shared library: libanguilla.so.$(SOVER) -> libanguilla.so.$(VERSION)
+VERSION := $(shell sed -n 's/^\#define AN_VERSION "\(.*\)"/\1/p' include/anguilla/config.h)
+SOVER    = 0
+SONAME   = libanguilla.so.$(SOVER)
+PREFIX  ?= /usr/local
+LIBDIR  ?= $(PREFIX)/lib
+# a Python with cffi, numpy and pytest (Debian's /usr/bin/python3 after
+# scripts/install-deps.sh); empty when none has them (the Python tests skip)
+PYTHON  ?= $(shell for p in python3 /usr/bin/python3; do $$p -c 'import cffi, numpy, pytest' >/dev/null 2>&1 && { command -v $$p; break; }; done)
 
 LIB_SRC  = $(wildcard $(addsuffix /*.c,$(addprefix src/,$(LAYERS))))
 LIB_OBJ  = $(patsubst src/%.c,$(BUILD)/obj/%.o,$(LIB_SRC))
+PIC_OBJ  = $(patsubst src/%.c,$(BUILD)/pic/%.o,$(LIB_SRC))
 LIB_HDR  = $(wildcard include/*.h include/anguilla/*.h src/*/*.h)
 APP_SRC  = $(wildcard app/*.c)
 APP_OBJ  = $(patsubst app/%.c,$(BUILD)/obj/app_%.o,$(APP_SRC))
@@ -19,7 +37,7 @@ TESTS    = $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 MPICC   ?= $(shell command -v mpicc 2>/dev/null)
 MPI_BIN  = $(if $(MPICC),$(BUILD)/anguilla-mpi)
 
-.PHONY: all build mpi test bench bench-sweep bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
+.PHONY: all build mpi shared install python test-python test-install arch-check test bench bench-sweep bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
 all: build
 build: $(BUILD)/anguilla $(MPI_BIN)
 
@@ -28,6 +46,9 @@ $(BUILD)/obj/%.o: src/%.c $(LIB_HDR)
 	$(CC) $(CFLAGS) -c $< -o $@
 $(BUILD)/obj/app_%.o: app/%.c $(LIB_HDR) $(wildcard app/*.h) | $(BUILD)/obj
 	$(CC) $(CFLAGS) -c $< -o $@
+$(BUILD)/pic/%.o: src/%.c $(LIB_HDR)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -fPIC -fvisibility=default -c $< -o $@
 $(BUILD)/libanguilla.a: $(LIB_OBJ)
 	ar rcs $@ $^
 $(BUILD)/anguilla: $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a
@@ -42,6 +63,51 @@ $(BUILD)/obj/view_assets.c: viewer/embed.sh $(wildcard viewer/*.html viewer/*.js
 	sh viewer/embed.sh $@ $(VIEW_ASSETS)
 $(BUILD)/obj/view_assets.o: $(BUILD)/obj/view_assets.c
 	$(CC) -c $< -o $@
+$(BUILD)/libanguilla.so.$(VERSION): $(PIC_OBJ)
+	$(CC) $(CFLAGS) -shared -Wl,-soname,$(SONAME) $^ $(LDLIBS) -o $@
+$(BUILD)/$(SONAME) $(BUILD)/libanguilla.so: $(BUILD)/libanguilla.so.$(VERSION)
+	ln -sf libanguilla.so.$(VERSION) $@
+shared: $(BUILD)/libanguilla.so $(BUILD)/$(SONAME)
+
+# make install PREFIX=DIR (DESTDIR for staging): the program, both libraries,
+# the headers and anguilla.pc
+install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(LIBDIR)/pkgconfig \
+	  $(DESTDIR)$(PREFIX)/include/anguilla
+	install -m 755 $(BUILD)/anguilla $(DESTDIR)$(PREFIX)/bin/anguilla
+	install -m 644 $(BUILD)/libanguilla.a $(DESTDIR)$(LIBDIR)/libanguilla.a
+	install -m 755 $(BUILD)/libanguilla.so.$(VERSION) $(DESTDIR)$(LIBDIR)/
+	ln -sf libanguilla.so.$(VERSION) $(DESTDIR)$(LIBDIR)/$(SONAME)
+	ln -sf $(SONAME) $(DESTDIR)$(LIBDIR)/libanguilla.so
+	install -m 644 include/anguilla.h include/anguilla_chain.h $(DESTDIR)$(PREFIX)/include/
+	install -m 644 include/anguilla/*.h $(DESTDIR)$(PREFIX)/include/anguilla/
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@VERSION@|$(VERSION)|' \
+	  scripts/anguilla.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/anguilla.pc
+
+# the Python package in $(BUILD)/python (PYTHONPATH=$(BUILD)/python), with
+# the shared library beside its modules
+python: shared
+	@mkdir -p $(BUILD)/python/anguilla
+	cp python/anguilla/*.py $(BUILD)/python/anguilla/
+	cp python/pyproject.toml $(BUILD)/python/
+	cp $(BUILD)/libanguilla.so.$(VERSION) $(BUILD)/python/anguilla/$(SONAME)
+
+# the installed library through pkg-config (tests/install_check.sh)
+test-install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
+	sh tests/install_check.sh $(BUILD)
+# the portable build and the AVX2 one give the same bytes on the four examples
+arch-check: $(BUILD)/anguilla
+	$(MAKE) --no-print-directory BUILD=$(BUILD)-avx2 ARCH=-mavx2 $(BUILD)-avx2/anguilla
+	@for e in examples/*.yaml; do n=$$(basename $$e .yaml); \
+	  $(BUILD)/anguilla run $$e -o $(BUILD)/arch/portable/$$n -q && \
+	  $(BUILD)-avx2/anguilla run $$e -o $(BUILD)/arch/avx2/$$n -q || exit 1; \
+	  for f in head torque fields body; do cmp $(BUILD)/arch/portable/$$n/$$f.csv \
+	    $(BUILD)/arch/avx2/$$n/$$f.csv || { echo "arch-check: $$n/$$f.csv differs"; exit 1; }; done; \
+	  echo "arch-check: $$n: the same bytes"; done
+# the Python package's tests (pytest); a clear skip without the modules
+test-python: python $(BUILD)/anguilla
+	@if [ -z "$(PYTHON)" ]; then echo "make test: Python tests SKIPPED: no python3 with cffi, numpy and pytest (sh scripts/install-deps.sh)"; \
+	else ANGUILLA=$(BUILD)/anguilla PYTHONPATH=$(BUILD)/python $(PYTHON) -m pytest -q -p no:cacheprovider python/tests; fi
 $(BUILD)/test_%: tests/test_%.c $(wildcard tests/*.h) $(BUILD)/libanguilla.a
 	$(CC) $(CFLAGS) $< $(BUILD)/libanguilla.a $(LDLIBS) -lcmocka -pthread -o $@
 $(BUILD)/obj:
@@ -55,15 +121,25 @@ $(BUILD)/anguilla-mpi: $(patsubst app/%.c,$(BUILD)/obj/mpi/app_%.o,$(APP_SRC)) $
 	$(MPICC) $(CFLAGS) $^ $(LDLIBS) -o $@
 mpi: $(BUILD)/anguilla-mpi
 
-# every test program; the CLI tests need build/anguilla
+# every test program (the CLI tests need build/anguilla), then the installed
+# library and the Python package (not with C_ONLY=1: make sanitize, whose
+# instrumented library Python cannot load)
 test: $(TESTS) $(BUILD)/anguilla $(MPI_BIN)
 	@fail=0; for t in $(TESTS); do echo "== $$t"; ANGUILLA=$(BUILD)/anguilla ANGUILLA_MPI=$(MPI_BIN) $$t || fail=1; done; \
+	if [ -z "$(C_ONLY)" ]; then \
+	echo "== install through pkg-config"; $(MAKE) --no-print-directory -j1 test-install || fail=1; \
+	echo "== python (pytest)"; $(MAKE) --no-print-directory -j1 test-python || fail=1; fi; \
 	if [ $$fail -ne 0 ]; then echo "make test: some tests FAILED"; exit 1; fi
 
 $(BUILD)/bench: bench/bench.c $(BUILD)/libanguilla.a
 	$(CC) $(CFLAGS) $< $(BUILD)/libanguilla.a $(LDLIBS) -o $@
-bench: $(BUILD)/bench bench-sweep
+# the library (bench/bench.c), the sweeps (bench/bench_sweep.c), then the
+# Python package and the CLI end to end (python/bench/bench.py: anguilla.run's
+# overhead, a Python gait per shape, four threads, csv and hdf5 files)
+bench: $(BUILD)/bench bench-sweep $(BUILD)/anguilla python
 	$(BUILD)/bench
+	@if [ -z "$(PYTHON)" ]; then echo "make bench: the Python part SKIPPED: no python3 with cffi, numpy and pytest"; \
+	else ANGUILLA=$(BUILD)/anguilla PYTHONPATH=$(BUILD)/python $(PYTHON) python/bench/bench.py; fi
 
 # sweep throughput and scheduler cost (docs/performance.md "Sweeps")
 $(BUILD)/bench_sweep: bench/bench_sweep.c $(BUILD)/libanguilla.a
@@ -112,7 +188,7 @@ FUZZ_OPTS     = -dict=tests/fuzz/yaml.dict -max_len=4096 -timeout=10 -rss_limit_
                 -close_fd_mask=2 -print_final_stats=1
 
 sanitize:
-	$(SAN_ENV) $(MAKE) --no-print-directory BUILD=$(ASAN_BUILD) CFLAGS="$(SAN_FLAGS)" test
+	$(SAN_ENV) $(MAKE) --no-print-directory BUILD=$(ASAN_BUILD) CFLAGS="$(SAN_FLAGS)" C_ONLY=1 test
 
 valgrind: $(BUILD)/anguilla
 	valgrind --error-exitcode=99 --leak-check=full --show-leak-kinds=all \
@@ -139,4 +215,4 @@ deps:
 	sh scripts/install-deps.sh
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)
+	rm -rf $(BUILD) $(BUILD)-avx2 $(ASAN_BUILD) $(FUZZ_BUILD)

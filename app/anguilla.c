@@ -52,7 +52,8 @@ static const char *RUN_HELP =
     "                     and then OUTDIR/view.html, as `anguilla view OUTDIR`\n"
     "  -q, --quiet        print nothing on success\n\n"
     "files written in OUTDIR: head.csv, fields.csv, torque.csv, body.csv,\n"
-    "config.yaml (the resolved configuration), summary.json.\n";
+    "config.yaml (the resolved configuration), summary.json; with output.format:\n"
+    "hdf5 one run.h5 instead.\n";
 
 /* Seconds on a monotonic clock. */
 static double now(void) {
@@ -225,7 +226,8 @@ static int cmd_run(int argc, char **argv) {
   free(sets);
   if (view && !(cfg.output.frames > 0)) cfg.output.frames = VIEW_DEFAULT_FPS;
   an_config_resolve(&cfg);
-  an_sink *sink = an_sink_files(outdir, err, sizeof err);
+  an_sink *sink = cfg.output.format == 1 ? an_sink_hdf5(outdir, err, sizeof err)
+                                         : an_sink_files(outdir, err, sizeof err);
   if (!sink) {
     fprintf(stderr, "anguilla: %s\n", err);
     an_config_free(&cfg);

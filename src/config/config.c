@@ -36,7 +36,7 @@ typedef enum {
 } value_kind;
 
 typedef enum {
-  C_PROFILE, C_FLUID, C_GAIT, C_INTEGRATOR, C_DISCRETIZATION, C_JOINT, C_CONTROL
+  C_PROFILE, C_FLUID, C_GAIT, C_INTEGRATOR, C_DISCRETIZATION, C_JOINT, C_CONTROL, C_FORMAT
 } choice_field;
 
 typedef struct {
@@ -69,6 +69,7 @@ static const char *const integrator_names[] = {"rk4", "dopri5"};
 static const char *const discretization_names[] = {"continuous", "discrete"};
 static const char *const joint_names[] = {"spherical", "universal", "revolute"};
 static const char *const control_names[] = {"gait", "pd"}; /* index = body.control */
+static const char *const format_names[] = {"csv", "hdf5"};  /* index = output.format */
 
 static const key_spec body_keys[] = {
     {"profile", V_CHOICE, 0, COUNT(profile_names), R_ANY, C_PROFILE, profile_names, 0},
@@ -137,6 +138,7 @@ static const key_spec output_keys[] = {
     {"snapshots", V_LIST, OFF(output.snapshots), 0, R_ANY, 0, NULL, OFF(output.nsnapshots)},
     {"probes", V_LIST, OFF(output.probes), 0, R_ANY, 0, NULL, OFF(output.nprobes)},
     {"frames", V_NUMBER, OFF(output.frames), 1, R_NONNEG, 0, NULL, 0},
+    {"format", V_CHOICE, 0, COUNT(format_names), R_ANY, C_FORMAT, format_names, 0},
 };
 
 static const section_spec sections[] = {
@@ -193,6 +195,7 @@ static void choice_set(an_config *cfg, choice_field f, int v) {
   case C_DISCRETIZATION: cfg->body.discretization = (an_discretization)v; break;
   case C_JOINT: cfg->body.joint = (an_joint_kind)v; break;
   case C_CONTROL: cfg->body.control = (an_control_kind)v; break;
+  case C_FORMAT: cfg->output.format = v; break;
   }
 }
 
@@ -206,6 +209,7 @@ static int choice_get(const an_config *cfg, choice_field f) {
   case C_DISCRETIZATION: return (int)cfg->body.discretization;
   case C_JOINT: return (int)cfg->body.joint;
   case C_CONTROL: return (int)cfg->body.control;
+  case C_FORMAT: return cfg->output.format;
   }
   return -1;
 }

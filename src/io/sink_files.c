@@ -1,7 +1,8 @@
-/* The run files (README "The files"): one CSV per table with a header row,
- * config.yaml and summary.json; the frames table (output.frames) goes into
- * frames.bin, a one-line JSON header then float32 little-endian rows, the
- * compact file the viewer embeds.  The directory is made with its parents and
+/* The run files (README "The files"): one CSV per table with a header row
+ * (numbers in their shortest round-trip digits), config.yaml and summary.json;
+ * the frames table (output.frames) goes into frames.bin, a one-line JSON
+ * header then float32 little-endian rows, the compact file the viewer embeds.
+ * The directory is made with its parents and
  * locked (flock) for the run; every file is written under a hidden temporary
  * name, .NAME.tmp, and renamed into place at the end.  After a write error
  * the temporary files are removed and what the directory held before is
@@ -17,6 +18,8 @@
 #include <unistd.h>
 
 #include "anguilla.h"
+#include "numfmt.h"
+#include "outdir.h"
 
 enum { F_CONFIG = AN_NTAB, F_SUMMARY, F_N };
 
@@ -62,6 +65,25 @@ static int mkdirs(const char *dir) {
   if (stat(buf, &st)) return -1;
   if (!S_ISDIR(st.st_mode)) { errno = ENOTDIR; return -1; }
   return 0;
+}
+
+/* Make directory dir with its parents and lock it for one run (flock):
+ * the descriptor, or -1 with a message in err. */
+int an_outdir_lock(const char *dir, char *err, size_t errlen) {
+  if (mkdirs(dir)) {
+    snprintf(err, errlen, "%s: cannot create the output directory: %s", dir, strerror(errno));
+    return -1;
+  }
+  int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB)) {
+    int busy = fd >= 0 && errno == EWOULDBLOCK;
+    snprintf(err, errlen, "%s: %s", dir,
+             busy ? "another run is writing into this directory (choose another -o)"
+                  : strerror(errno));
+    if (fd >= 0) close(fd);
+    return -1;
+  }
+  return fd;
 }
 
 /* Record the first write error on file k (errno says why). */
@@ -113,21 +135,7 @@ static void frames_rows(FILE *f, int nrow, int ncol, const double *v) {
 static int files_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
                        size_t errlen) {
   files_sink *o = (files_sink *)s;
-  if (mkdirs(o->dir)) {
-    snprintf(err, errlen, "%s: cannot create the output directory: %s", o->dir,
-             strerror(errno));
-    return -1;
-  }
-  o->lock = open(o->dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (o->lock < 0 || flock(o->lock, LOCK_EX | LOCK_NB)) {
-    int busy = o->lock >= 0 && errno == EWOULDBLOCK;
-    snprintf(err, errlen, "%s: %s", o->dir,
-             busy ? "another run is writing into this directory (choose another -o)"
-                  : strerror(errno));
-    if (o->lock >= 0) close(o->lock);
-    o->lock = -1;
-    return -1;
-  }
+  if ((o->lock = an_outdir_lock(o->dir, err, errlen)) < 0) return -1;
   for (int k = 0; k < F_N; k++) {
     if (k < AN_NTAB && !lay->ncol[k]) continue;
     char p[4200];
@@ -158,17 +166,31 @@ static int files_begin(an_sink *s, const an_run_layout *lay, const an_config *cf
   return 0;
 }
 
-/* Rows as CSV at full precision (%.17g reads back to the same double). */
+/* Rows as CSV, each number in its shortest digits that read back to the same
+ * double (numfmt.c), a row at a time. */
 static int files_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
                       size_t errlen) {
   files_sink *o = (files_sink *)s;
   FILE *f = o->f[k];
   if (o->failed || !f) goto bad;
   errno = 0;
-  if (k == AN_TAB_FRAMES) frames_rows(f, nrow, o->ncol[k], v);
-  for (int i = 0; k != AN_TAB_FRAMES && i < nrow; i++, v += o->ncol[k]) {
-    for (int j = 0; j < o->ncol[k]; j++) fprintf(f, j ? ",%.17g" : "%.17g", v[j]);
-    fputc('\n', f);
+  if (k == AN_TAB_FRAMES) {
+    frames_rows(f, nrow, o->ncol[k], v);
+    nrow = 0;
+  }
+  char line[33 * 256];
+  int nc = o->ncol[k];
+  for (int i = 0; i < nrow; i++, v += nc) {
+    size_t len = 0;
+    for (int j = 0; j < nc; j++) {
+      if (len + 33 > sizeof line) {
+        fwrite(line, 1, len, f);
+        len = 0;
+      }
+      len += (size_t)an_fmt_double(v[j], line + len);
+      line[len++] = j + 1 < nc ? ',' : '\n';
+    }
+    fwrite(line, 1, len, f);
   }
   if (ferror(f)) write_failed(o, k);
   if (!o->failed) return 0;

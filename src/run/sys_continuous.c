@@ -147,10 +147,14 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
       if (k->rows(k, AN_TAB_TORQUE, 1, s->row, err, n)) return -1;
     }
   }
+  /* the gait at d->t at every point, as an_fields left it in the work */
+  const double *Kw = ((const an_work *)d->work)->K, *Kdw = ((const an_work *)d->work)->Kd;
+  int body_law = cf->gait.type == AN_GAIT_USER && cf->gait.user_body_fn; /* once per shape */
   if (snap)
     for (int j = 0; j < m->nnode; j++) {
       double K[3], Kd[3], Kdd[3], *r = s->row;
-      an_gait_point(m, d->work, 2 * j, d->t, K, Kd, Kdd);
+      if (body_law) memcpy(K, Kw + 6 * j, sizeof K);
+      else an_gait_point(m, d->work, 2 * j, d->t, K, Kd, Kdd);
       put(&r, &d->t, 1);
       put(&r, m->X + 2 * j, 1);
       put(&r, d->r + 3 * j, 3);
@@ -164,9 +168,8 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
     }
   if (frame)
     for (int j = 0; j < m->nnode; j++) {
-      double K[3], Kd[3], Kdd[3], *r = s->row;
-      const double *M = d->M + 3 * j, *nj = d->n + 3 * j;
-      an_gait_point(m, d->work, 2 * j, d->t, K, Kd, Kdd);
+      double *r = s->row;
+      const double *M = d->M + 3 * j, *nj = d->n + 3 * j, *Kd = Kdw + 6 * j;
       double np = sqrt(nj[0] * nj[0] + nj[1] * nj[1] + nj[2] * nj[2]);
       double p = M[0] * Kd[0] + M[1] * Kd[1] + M[2] * Kd[2];
       put(&r, &d->t, 1);
