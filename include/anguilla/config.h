@@ -29,6 +29,14 @@ typedef enum {
   AN_GAIT_USER = 6        /* a C callback, an_curvature_fn */
 } an_gait_kind;
 typedef enum { AN_INT_RK4 = 0, AN_INT_DOPRI5 = 1 } an_integrator_kind;
+/* body.kinematics: the platform family of section II (docs/model.md "Stretch and
+ * shear"): which components of eta_d = (K_d, Gamma_d) the continuous body imposes */
+typedef enum {
+  AN_KIN_SPHERICAL = 0,  /* Gamma = E1, K1..K3 imposed (inextensible Kirchhoff) */
+  AN_KIN_UNIVERSAL = 1,  /* Gamma = E1 and K1 = 0: K2, K3 imposed */
+  AN_KIN_EXTENSIBLE = 2, /* Gamma = E1 + (G1, 0, 0): K1..K3 and the stretch G1 imposed */
+  AN_KIN_REISSNER = 3    /* Gamma = E1 + (G1, G2, G3): all six imposed (Gough-Stewart) */
+} an_kinematics_kind;
 /* body.discretization: the continuous body, or the chain of vertebrae (chain.h) */
 typedef enum { AN_CONTINUOUS = 0, AN_DISCRETE = 1 } an_discretization;
 /* body.joint: the joints of a discrete body */
@@ -50,6 +58,11 @@ typedef struct {
  * (X, t), in the section frame (K1 twist, K2 and K3 bendings), eq. 46. */
 typedef void (*an_curvature_fn)(double X, double t, void *user, double K[3],
                                 double Kdot[3], double Kddot[3]);
+/* A user strain law (body.kinematics extensible, reissner): K_d as an_curvature_fn
+ * and G = Gamma_d - E1 with its first and second time derivatives at (X, t),
+ * section frame (G1 stretch, G2, G3 shears).  Used instead of user_fn when set. */
+typedef void (*an_strain_fn)(double X, double t, void *user, double K[3], double Kdot[3],
+                             double Kddot[3], double G[3], double Gdot[3], double Gddot[3]);
 
 #define AN_MAX_ENV 8    /* coefficients of a wave envelope */
 #define AN_PATH 1024    /* longest file name kept in a configuration */
@@ -81,6 +94,7 @@ typedef struct an_config {
     int ntable;     /* rows of table (AN_PROFILE_TABLE) */
     double *table;  /* ntable x 3: X, b, c (semi-axes along t2, t3) [m]; owned */
     double semi_axes[2]; /* ellipsoid: largest b and c [m] */
+    an_kinematics_kind kinematics; /* continuous: spherical, universal, extensible, reissner */
     an_discretization discretization; /* continuous, or discrete: the chain of chain.h */
     int vertebrae;       /* discrete: joints (vertebrae after the head) (12) */
     an_joint_kind joint; /* discrete: spherical, universal, revolute */
@@ -111,12 +125,13 @@ typedef struct an_config {
     double k2_offset;   /* K2off [1/m] */
     double k3_offset;   /* K3off [1/m] */
     double times[6];    /* submergence t1..t6 [s] */
-    an_wave wave[3];    /* AN_GAIT_WAVE: K1, K2, K3 */
+    an_wave wave[6];    /* AN_GAIT_WAVE: K1, K2, K3, then G1, G2, G3 (Gamma - E1) */
     char file[AN_PATH]; /* AN_GAIT_TABLE: CSV with columns X, t, K1, K2, K3 */
     int periodic;       /* AN_GAIT_TABLE: periodic in t (last time repeats the first) */
     int ntx, ntt;       /* AN_GAIT_TABLE: grid sizes, read from file */
     double *tab;        /* AN_GAIT_TABLE: X (ntx), t (ntt), K[c][t][X] (3 ntx ntt); owned */
     an_curvature_fn user_fn; /* AN_GAIT_USER */
+    an_strain_fn strain_fn;  /* AN_GAIT_USER with Gamma: used instead of user_fn when set */
     void *user_data;
   } gait;
   struct {

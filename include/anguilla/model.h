@@ -108,6 +108,10 @@ void an_momentum(const an_model *m, an_data *d, double P[3], double H[3]);
 /* The curvature law at (X, t): K_d, Kdot_d, Kddot_d (section frame). */
 void an_curvature(const an_model *m, double X, double t, double K[3],
                   double Kdot[3], double Kddot[3]);
+/* The strain law at (X, t): G = Gamma_d - E1, Gdot_d, Gddot_d (section frame;
+ * zero unless the gait imposes G1..G3). */
+void an_strain(const an_model *m, double X, double t, double G[3], double Gdot[3],
+               double Gddot[3]);
 /* Resultant water force (earth frame) on the rigid straight body held in a
  * steady flow of speed v at angle of attack alpha [rad] (section IV, Fig. 2):
  * F = -C_d v^2 E1 - C_l v^2 E3; nose: include the head drag of eq. 16. */

@@ -361,21 +361,24 @@ static int get_wave_part(an_wave *w, const node *map, const char *parent, ctx *c
   return 0;
 }
 
-/* Read gait.wave: a mapping with any of K1, K2, K3. */
+/* The components of gait.wave, index = an_config gait.wave[]. */
+const char *const cfg_wave_parts[6] = {"K1", "K2", "K3", "G1", "G2", "G3"};
+
+/* Read gait.wave: a mapping with any of K1, K2, K3, G1, G2, G3. */
 int cfg_get_wave(an_config *cfg, const node *v, const char *key, ctx *c) {
-  static const char *const parts[3] = {"K1", "K2", "K3"};
+  const char *const *parts = cfg_wave_parts;
   char path[KEY_LEN + 16], buf[96];
   if (v->kind != NODE_MAPPING)
-    return cfg_fail(c, v, key, "expected a mapping of K1, K2, K3, got %s",
+    return cfg_fail(c, v, key, "expected a mapping of K1, K2, K3, G1, G2, G3, got %s",
                     cfg_describe(v, buf, sizeof buf));
   for (size_t i = 0; i < v->n; i++) {
     const node *k = v->key[i];
     snprintf(path, sizeof path, "%s.%s", key, k->kind == NODE_SCALAR ? k->text : "");
     if (cfg_check_key(v, i, key, path, c)) return -1;
     int which = -1;
-    for (int j = 0; j < 3; j++)
+    for (int j = 0; j < 6; j++)
       if (!strcmp(k->text, parts[j])) which = j;
-    if (which < 0) return cfg_unknown_key(c, k, path, k->text, parts, 3);
+    if (which < 0) return cfg_unknown_key(c, k, path, k->text, parts, 6);
     if (get_wave_part(&cfg->gait.wave[which], v->item[i], path, c)) return -1;
   }
   return 0;

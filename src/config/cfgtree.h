@@ -82,7 +82,9 @@ int cfg_unknown_key(ctx *c, const node *at, const char *key, const char *name,
                     const char *const *names, int n);
 /* Check key i of a mapping: a scalar, not a duplicate of an earlier key. */
 int cfg_check_key(const node *map, size_t i, const char *parent, const char *path, ctx *c);
-/* Read gait.wave: a mapping with any of K1, K2, K3. */
+/* The components of gait.wave: K1, K2, K3, G1, G2, G3. */
+extern const char *const cfg_wave_parts[6];
+/* Read gait.wave: a mapping with any of K1, K2, K3, G1, G2, G3. */
 int cfg_get_wave(an_config *cfg, const node *v, const char *key, ctx *c);
 
 

@@ -36,7 +36,7 @@ typedef enum {
 } value_kind;
 
 typedef enum {
-  C_PROFILE, C_FLUID, C_GAIT, C_INTEGRATOR, C_DISCRETIZATION, C_JOINT, C_CONTROL
+  C_PROFILE, C_FLUID, C_GAIT, C_INTEGRATOR, C_DISCRETIZATION, C_JOINT, C_CONTROL, C_KINEMATICS
 } choice_field;
 
 typedef struct {
@@ -69,6 +69,8 @@ static const char *const integrator_names[] = {"rk4", "dopri5"};
 static const char *const discretization_names[] = {"continuous", "discrete"};
 static const char *const joint_names[] = {"spherical", "universal", "revolute"};
 static const char *const control_names[] = {"gait", "pd"}; /* index = body.control */
+/* index = an_kinematics_kind */
+static const char *const kinematics_names[] = {"spherical", "universal", "extensible", "reissner"};
 
 static const key_spec body_keys[] = {
     {"profile", V_CHOICE, 0, COUNT(profile_names), R_ANY, C_PROFILE, profile_names, 0},
@@ -76,6 +78,7 @@ static const key_spec body_keys[] = {
     {"density", V_NUMBER, OFF(body.density), 1, R_POSITIVE, 0, NULL, 0},
     {"table", V_TABLE, 0, 0, R_ANY, 0, NULL, 0},
     {"semi_axes", V_VECTOR, OFF(body.semi_axes), 2, R_ANY, 0, NULL, 0},
+    {"kinematics", V_CHOICE, 0, COUNT(kinematics_names), R_ANY, C_KINEMATICS, kinematics_names, 0},
     {"discretization", V_CHOICE, 0, COUNT(discretization_names), R_ANY, C_DISCRETIZATION,
      discretization_names, 0},
     {"vertebrae", V_INTEGER, OFF(body.vertebrae), 1, R_ANY, 0, NULL, 0},
@@ -192,6 +195,7 @@ static void choice_set(an_config *cfg, choice_field f, int v) {
   case C_DISCRETIZATION: cfg->body.discretization = (an_discretization)v; break;
   case C_JOINT: cfg->body.joint = (an_joint_kind)v; break;
   case C_CONTROL: cfg->body.control = (an_control_kind)v; break;
+  case C_KINEMATICS: cfg->body.kinematics = (an_kinematics_kind)v; break;
   }
 }
 
@@ -205,6 +209,7 @@ static int choice_get(const an_config *cfg, choice_field f) {
   case C_DISCRETIZATION: return (int)cfg->body.discretization;
   case C_JOINT: return (int)cfg->body.joint;
   case C_CONTROL: return (int)cfg->body.control;
+  case C_KINEMATICS: return (int)cfg->body.kinematics;
   }
   return -1;
 }
@@ -341,15 +346,74 @@ static int wave_is_zero(const an_wave *w) {
   return w->offset == 0 && w->schedule_value == 0;
 }
 
-/* Gait type wave needs a component: some K1, K2, K3 of gait.wave not zero. */
+/* Gait type wave needs a component: some K1, ..., G3 of gait.wave not zero. */
 static int wave_checks(const an_config *cfg, const node *root, ctx *c) {
   if (cfg->gait.type != AN_GAIT_WAVE) return 0;
-  for (int p = 0; p < 3; p++)
+  for (int p = 0; p < 6; p++)
     if (!wave_is_zero(&cfg->gait.wave[p])) return 0;
   const node *wave = cfg_lookup(root, "gait", "wave");
   return cfg_fail(c, either(wave, cfg_lookup(root, "gait", "type")), "gait.wave",
-                  "gait type 'wave' needs at least one component K1, K2 or K3 with a nonzero "
-                  "envelope, offset or schedule_value (the body would not move)");
+                  "gait type 'wave' needs at least one component K1, K2, K3 (or G1, G2, G3) "
+                  "with a nonzero envelope, offset or schedule_value (the body would not move)");
+}
+
+/* The node of component name (K1, ..., G3) in gait.wave, or NULL. */
+static const node *wave_part(const node *root, const char *name) {
+  const node *wave = cfg_lookup(root, "gait", "wave");
+  if (!wave || wave->kind != NODE_MAPPING) return NULL;
+  for (size_t i = 0; i < wave->n; i++)
+    if (wave->key[i]->kind == NODE_SCALAR && !strcmp(wave->key[i]->text, name))
+      return wave->item[i];
+  return NULL;
+}
+
+/* body.kinematics against the gait: a component the platform cannot move
+ * (K1 under universal; G1 under spherical and universal; G2, G3 unless
+ * reissner) must be zero; a discrete body is spherical (its joints are
+ * body.joint). */
+static int kinematics_checks(const an_config *cfg, const node *root, ctx *c) {
+  an_kinematics_kind kin = cfg->body.kinematics;
+  const char *kname = kinematics_names[kin];
+  const node *knode = cfg_lookup(root, "body", "kinematics");
+  if (kin != AN_KIN_SPHERICAL && cfg->body.discretization == AN_DISCRETE)
+    return cfg_fail(c, either(knode, cfg_lookup(root, "body", "discretization")),
+                    "body.kinematics", "'%s' is for the continuous body; a discrete body's "
+                    "joints are set by body.joint", kname);
+  /* free[k]: component k of (K1, K2, K3, G1, G2, G3) may move */
+  const int free[6] = {kin != AN_KIN_UNIVERSAL, 1, 1, kin >= AN_KIN_EXTENSIBLE,
+                       kin == AN_KIN_REISSNER, kin == AN_KIN_REISSNER};
+  const char *why = kin == AN_KIN_UNIVERSAL ? "K1 = 0 and Gamma = E1" :
+                    kin == AN_KIN_SPHERICAL ? "Gamma = E1" : "G2 = G3 = 0";
+  char key[KEY_LEN];
+  for (int k = 0; k < 6; k++) {
+    if (free[k] || cfg->gait.type != AN_GAIT_WAVE || wave_is_zero(&cfg->gait.wave[k])) continue;
+    snprintf(key, sizeof key, "gait.wave.%s", cfg_wave_parts[k]);
+    return cfg_fail(c, either(wave_part(root, cfg_wave_parts[k]), knode), key,
+                    "body.kinematics '%s' cannot move %s (%s: held by a reaction); use %s",
+                    kname, cfg_wave_parts[k], why,
+                    k == 0 ? "spherical" : k == 3 ? "extensible or reissner" : "reissner");
+  }
+  if (free[0]) return 0;
+  const an_gait_kind ty = cfg->gait.type;
+  if (ty != AN_GAIT_WAVE && ty != AN_GAIT_TABLE && ty != AN_GAIT_USER)
+    for (int k = 0; k < 2; k++) {
+      const double v = k ? cfg->gait.k1_amplitude : cfg->gait.k1_offset;
+      const char *name = k ? "k1_amplitude" : "k1_offset";
+      if (v == 0) continue;
+      snprintf(key, sizeof key, "gait.%s", name);
+      return cfg_fail(c, either(cfg_lookup(root, "gait", name), knode), key,
+                      "body.kinematics 'universal' cannot twist (K1 = 0: held by a reaction "
+                      "torque); use spherical");
+    }
+  if (ty == AN_GAIT_TABLE && cfg->gait.tab) {
+    const double *K1 = cfg->gait.tab + cfg->gait.ntx + cfg->gait.ntt;
+    for (long i = 0; i < (long)cfg->gait.ntx * cfg->gait.ntt; i++)
+      if (K1[i] != 0)
+        return cfg_fail(c, either(cfg_lookup(root, "gait", "file"), knode), "gait.file",
+                        "column K1 is not zero, body.kinematics 'universal' cannot twist (K1 = "
+                        "0: held by a reaction torque); use spherical");
+  }
+  return 0;
 }
 
 /* Drop the snapshot times past numerics.t_end (an overridden t_end), with a
@@ -441,7 +505,9 @@ static int cross_checks(an_config *cfg, const node *root, ctx *c) {
                 cfg_fmt_num(cfg->numerics.dt, b1, sizeof b1),
                 cfg_fmt_num(cfg->output.every, b2, sizeof b2));
 
-  if (discrete_checks(cfg, root, c) || wave_checks(cfg, root, c)) return -1;
+  if (discrete_checks(cfg, root, c) || wave_checks(cfg, root, c) ||
+      kinematics_checks(cfg, root, c))
+    return -1;
   const node *snaps = cfg_lookup(root, "output", "snapshots");
   for (int i = 0; i < cfg->output.nsnapshots; i++) /* a negative time is an error */
     if (!(cfg->output.snapshots[i] >= 0)) {
@@ -650,9 +716,10 @@ static void write_key(const an_config *cfg, const key_spec *k, FILE *f) {
   case V_BOOL: fprintf(f, "  %s: %s\n", k->name, cfield_int(cfg, k->off) ? "true" : "false"); break;
   case V_WAVE:
     fprintf(f, "  %s:\n", k->name);
-    for (int p = 0; p < 3; p++) {
+    for (int p = 0; p < 6; p++) {
       const an_wave *w = &cfg->gait.wave[p];
-      fprintf(f, "    K%d: {envelope: ", p + 1);
+      if (p >= 3 && wave_is_zero(w) && cfg->body.kinematics < AN_KIN_EXTENSIBLE) continue;
+      fprintf(f, "    %s: {envelope: ", cfg_wave_parts[p]);
       write_flow(f, w->env, w->nenv);
       const double x[6] = {w->wavelength, w->period, w->phase, w->offset, w->t_start, w->t_ramp};
       for (int j = 0; j < 6; j++) fprintf(f, ", %s: %s", cfg_wave_keys[1 + j], cfg_fmt_num(x[j], buf, sizeof buf));

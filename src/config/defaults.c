@@ -49,7 +49,7 @@ void an_config_default(an_config *cfg) {
   cfg->gait.t_start = 0.0;
   cfg->gait.t_ramp = 1.0;
   an_config_gait_defaults(cfg);
-  for (int c = 0; c < 3; c++) { /* the wave: zero until given */
+  for (int c = 0; c < 6; c++) { /* the wave: zero until given (K1..K3, G1..G3) */
     an_wave *w = &cfg->gait.wave[c];
     w->wavelength = w->period = 1.0;
     w->t_ramp = 1.0;

@@ -19,15 +19,17 @@ struct an_shape {
   double *S;   /* AN_S_N x npoint, one array per component (SoA): Q = R_e
                 * (section to head frame, eq. 25) row-major, then in the section
                 * frame r_e (eq. 26), w (omega = omega_o + w), u = d r_e/dt,
-                * a = dw/dt (omegadot_e = a + omega_o x w, eq. 52) and
-                * g0 = d2 r_e/dt2 (gamma_e of eq. 53 at omega_o = 0) */
+                * a = dw/dt (omegadot_e = a + omega_o x w, eq. 52),
+                * g0 = d2 r_e/dt2 (gamma_e of eq. 53 at omega_o = 0) and, when
+                * Gamma is imposed (an_model_private.strain), G = Gamma - E1 */
   double II[36]; /* eq. 54 integrated, with (57), head frame, row-major */
   double Lc[36]; /* its Cholesky factor */
   int spd;       /* 1 when II is positive definite */
 };
 
 /* Components of an_shape.S, each an array of npoint values. */
-enum { AN_S_Q = 0, AN_S_P = 9, AN_S_W = 12, AN_S_U = 15, AN_S_A = 18, AN_S_G = 21, AN_S_N = 24 };
+enum { AN_S_Q = 0, AN_S_P = 9, AN_S_W = 12, AN_S_U = 15, AN_S_A = 18, AN_S_G = 21, AN_S_GM = 24,
+       AN_S_N = 27 };
 /* Components of an_model's per-point constants (SoA copy, private). */
 enum { AN_C_W = 0, AN_C_RA, AN_C_J1, AN_C_J2, AN_C_J3, AN_C_LD1, AN_C_LD2, AN_C_LD3,
        AN_C_AD1, AN_C_LM2, AN_C_LM3, AN_C_AM1, AN_C_N };
@@ -39,8 +41,10 @@ struct an_model_private {
   double *sinX, *cosX;   /* sin, cos of 2 pi X / lambda */
   double *wavepc;        /* wave envelope, sin, cos of its phase (9 x npoint) */
   struct an_gait_table *gtab; /* the splines of a table gait (gaittable.c) */
+  int strain;            /* 1: Gamma imposed (body.kinematics extensible, reissner):
+                          * the shapes take the stretch-shear path (kinematics.c) */
   int nbreak;            /* gait time breakpoints (steps land on them) */
-  double tbreak[16];
+  double tbreak[48];     /* at most 8 per wave component */
 };
 
 /* Head state in the head frame for the wrench loop. */
@@ -67,6 +71,7 @@ typedef struct an_work {
   double *K, *Kd, *Kdd;   /* npoint x 3: the gait at one time */
   double *tr;             /* 9 x npoint: translation densities (kinematics.c) */
   double *kt;             /* 9 x npoint: K_d, its rates, as arrays of components */
+  double *gt;             /* 9 x npoint: G = Gamma_d - E1, its rates, the same way */
   double *om;             /* 9 x 2(N-1): Magnus steps and derivatives (kinematics.c) */
   double *ej;             /* 15 x 2(N-1): their exp, J_l Omd and its derivative */
   double *ii;             /* 21 x npoint: the points' shares of II */
@@ -87,7 +92,7 @@ typedef struct an_work {
   ARR(m, X, P) ARR(m, hs, 3 * (N - 1)) ARR(m, W, P) ARR(m, b, P) ARR(m, c, P) ARR(m, rhoA, P) \
   ARR(m, rhoJ, 3 * P) ARR(m, Cld, 3 * P) ARR(m, Clm, 2 * P) ARR(m, Cad1, P) ARR(m, Cam1, P) \
   ARR(m->priv, pc, AN_C_N * P) ARR(m->priv, alphaX, P) ARR(m->priv, sinX, P)             \
-  ARR(m->priv, cosX, P) ARR(m->priv, wavepc, 9 * P)
+  ARR(m->priv, cosX, P) ARR(m->priv, wavepc, 18 * P)
 
 /* The data object's fields (d). */
 #define AN_DATA_ARRAYS(ARR)                                                              \
@@ -99,7 +104,7 @@ typedef struct an_work {
   ARR(d->work, shape[0].S, AN_S_N * P) ARR(d->work, shape[1].S, AN_S_N * P)              \
   ARR(d->work, shape[2].S, AN_S_N * P) ARR(d->work, shape[3].S, AN_S_N * P)              \
   ARR(d->work, K, 3 * P) ARR(d->work, Kd, 3 * P) ARR(d->work, Kdd, 3 * P) ARR(d->work, tr, 9 * P) \
-  ARR(d->work, kt, 9 * P) ARR(d->work, out, 6 * P) ARR(d->work, om, 9 * 2 * N)           \
+  ARR(d->work, kt, 9 * P) ARR(d->work, gt, 9 * P) ARR(d->work, out, 6 * P) ARR(d->work, om, 9 * 2 * N)           \
   ARR(d->work, ej, 15 * 2 * N) ARR(d->work, ii, 21 * P) ARR(d->work, hsoa, 15 * P)       \
   ARR(d->work, nd, 3 * P) ARR(d->work, tau, 3 * P) ARR(d->work, np, 3 * P) ARR(d->work, Cp, 3 * P)
 _Static_assert(AN_NCACHE == 4, "AN_WORK_ARRAYS lists AN_NCACHE shapes");
@@ -164,6 +169,9 @@ int an_gait_prepare(an_model *m, char *err, size_t errlen);
 void an_gait_eval(const an_model *m, an_work *wk, double t, double *K, double *Kd, double *Kdd);
 void an_gait_point(const an_model *m, an_work *wk, int p, double t, double K[3], double Kd[3],
                    double Kdd[3]);
+void an_strain_eval(const an_model *m, an_work *wk, double t, double *G);
+void an_strain_point(const an_model *m, an_work *wk, int p, double t, double G[3], double Gd[3],
+                     double Gdd[3]);
 /* kinematics.c */
 void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape *s);
 const struct an_shape *an_shape_at(const an_model *m, an_work *wk, double t, int *computed);

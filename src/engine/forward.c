@@ -103,13 +103,26 @@ an_status an_fields(const an_model *m, an_data *d) {
     if (nn > nmax) nmax = nn;
     if (mm > Mmax) Mmax = mm;
   }
-  /* power of the control torques: int M . Kdot_d dX over all points */
+  /* power of the actuators: int M . Kdot_d dX over all points, and with
+   * Gamma imposed int (n . Gdot_d + M . Kdot_d) dX (n, M section frame) */
   double pw = 0;
-  for (int p = 0; p < P; p++) {
-    double Q[9], Ms[3];
-    an_shape_point(s, P, p, Q, NULL, NULL, NULL, NULL, NULL);
-    an_mulvT(Q, wk->Cp + 3 * p, Ms);
-    pw += m->W[p] * an_dot(Ms, wk->Kd + 3 * p);
+  if (m->priv->strain) {
+    an_strain_eval(m, wk, d->t, wk->gt);
+    for (int p = 0; p < P; p++) {
+      double Q[9], Ms[3], ns[3];
+      const double Gd[3] = {wk->gt[3 * P + p], wk->gt[4 * P + p], wk->gt[5 * P + p]};
+      an_shape_point(s, P, p, Q, NULL, NULL, NULL, NULL, NULL);
+      an_mulvT(Q, wk->Cp + 3 * p, Ms);
+      an_mulvT(Q, wk->np + 3 * p, ns);
+      pw += m->W[p] * (an_dot(ns, Gd) + an_dot(Ms, wk->Kd + 3 * p));
+    }
+  } else {
+    for (int p = 0; p < P; p++) {
+      double Q[9], Ms[3];
+      an_shape_point(s, P, p, Q, NULL, NULL, NULL, NULL, NULL);
+      an_mulvT(Q, wk->Cp + 3 * p, Ms);
+      pw += m->W[p] * an_dot(Ms, wk->Kd + 3 * p);
+    }
   }
   d->power = pw;
   int e = m->nnode - 1;

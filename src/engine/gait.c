@@ -120,6 +120,13 @@ static double envelope(const an_wave *w, double X) {
   return e;
 }
 
+/* Whether wave component w is identically zero (no envelope, offset, schedule). */
+static int wave_zero(const an_wave *w) {
+  for (int k = 0; k < w->nenv; k++)
+    if (w->env[k] != 0) return 0;
+  return w->offset == 0 && w->schedule_value == 0;
+}
+
 /* Time breakpoints of the law (where its third time derivative jumps) and the
  * period of its periodic regime (0 if none). */
 static double breakpoints(an_model *m) {
@@ -129,12 +136,13 @@ static double breakpoints(an_model *m) {
   pv->nbreak = 0;
   if (ty == AN_GAIT_WAVE) {
     double T = 0;
-    for (int c = 0; c < 3; c++) {
+    for (int c = 0; c < 6; c++) {
       const an_wave *w = &cfg->gait.wave[c];
+      if (c >= 3 && (!pv->strain || wave_zero(w))) continue; /* G1..G3: only when moving */
       pv->tbreak[pv->nbreak++] = w->t_start;
       pv->tbreak[pv->nbreak++] = w->t_ramp;
       if (w->schedule_value != 0)
-        for (int k = 0; k < 6 && pv->nbreak < 16; k++)
+        for (int k = 0; k < 6; k++)
           pv->tbreak[pv->nbreak++] = w->schedule[k];
       if (w->nenv == 0) continue;
       if (T == 0) T = w->period;
@@ -169,7 +177,7 @@ int an_gait_prepare(an_model *m, char *err, size_t errlen) {
     double ph = 2.0 * M_PI * X / cfg->gait.wavelength;
     pv->sinX[p] = sin(ph);
     pv->cosX[p] = cos(ph);
-    for (int c = 0; c < 3; c++) {
+    for (int c = 0; c < 6; c++) {
       const an_wave *w = &cfg->gait.wave[c];
       double a = 2.0 * M_PI * X / w->wavelength + w->phase;
       pv->wavepc[(3 * c) * P + p] = envelope(w, X);
@@ -200,8 +208,15 @@ void an_gait_eval(const an_model *m, an_work *wk, double t, double *K, double *K
   const int P = m->npoint;
   switch (cfg->gait.type) {
   case AN_GAIT_USER:
-    for (int p = 0; p < P; p++)
-      cfg->gait.user_fn(m->X[p], t, cfg->gait.user_data, K + 3 * p, Kd + 3 * p, Kdd + 3 * p);
+    for (int p = 0; p < P; p++) {
+      if (cfg->gait.strain_fn) {
+        double g[9];
+        cfg->gait.strain_fn(m->X[p], t, cfg->gait.user_data, K + 3 * p, Kd + 3 * p, Kdd + 3 * p,
+                            g, g + 3, g + 6);
+      } else {
+        cfg->gait.user_fn(m->X[p], t, cfg->gait.user_data, K + 3 * p, Kd + 3 * p, Kdd + 3 * p);
+      }
+    }
     return;
   case AN_GAIT_TABLE: an_gait_table_eval(m, wk->gws, t, K, Kd, Kdd); return;
   case AN_GAIT_WAVE:
@@ -243,7 +258,14 @@ void an_curvature(const an_model *m, double X, double t, double K[3], double Kdo
                   double Kddot[3]) {
   const an_config *cfg = &m->cfg;
   switch (cfg->gait.type) {
-  case AN_GAIT_USER: cfg->gait.user_fn(X, t, cfg->gait.user_data, K, Kdot, Kddot); return;
+  case AN_GAIT_USER:
+    if (cfg->gait.strain_fn) {
+      double g[9];
+      cfg->gait.strain_fn(X, t, cfg->gait.user_data, K, Kdot, Kddot, g, g + 3, g + 6);
+    } else {
+      cfg->gait.user_fn(X, t, cfg->gait.user_data, K, Kdot, Kddot);
+    }
+    return;
   case AN_GAIT_TABLE: {
     int best = 0;
     for (int p = 1; p < m->npoint; p++)
@@ -267,5 +289,71 @@ void an_curvature(const an_model *m, double X, double t, double K[3], double Kdo
     double ph = 2.0 * M_PI * X / cfg->gait.wavelength;
     gait_point(cfg, &g, al[0] * X * X + al[1] * X + al[2], sin(ph), cos(ph), K, Kdot, Kddot);
   }
+  }
+}
+
+/* G = Gamma_d - E1, Gdot_d, Gddot_d at every point at time t, SoA (G[c P + p],
+ * Gdot in components 3-5, Gddot in 6-8): the wave's G1..G3, a user strain law;
+ * zero for the laws of section IX and tables. */
+void an_strain_eval(const an_model *m, an_work *wk, double t, double *G) {
+  (void)wk;
+  const an_config *cfg = &m->cfg;
+  const int P = m->npoint;
+  switch (cfg->gait.type) {
+  case AN_GAIT_WAVE:
+    for (int c = 0; c < 3; c++) {
+      const an_wave *w = &cfg->gait.wave[3 + c];
+      const double *pc = m->priv->wavepc + 3 * (3 + c) * P;
+      wave_time g;
+      wave_time_eval(w, t, &g);
+      for (int p = 0; p < P; p++)
+        wave_point(w, &g, pc[p], pc[P + p], pc[2 * P + p], G + c * P + p, G + (3 + c) * P + p,
+                   G + (6 + c) * P + p);
+    }
+    return;
+  case AN_GAIT_USER:
+    if (cfg->gait.strain_fn) {
+      for (int p = 0; p < P; p++) {
+        double K[9], g[9];
+        cfg->gait.strain_fn(m->X[p], t, cfg->gait.user_data, K, K + 3, K + 6, g, g + 3, g + 6);
+        for (int k = 0; k < 9; k++) G[k * P + p] = g[k];
+      }
+      return;
+    }
+    break;
+  default: break;
+  }
+  for (int k = 0; k < 9 * P; k++) G[k] = 0;
+}
+
+/* G, Gdot_d, Gddot_d at mesh point p and time t. */
+void an_strain_point(const an_model *m, an_work *wk, int p, double t, double G[3], double Gd[3],
+                     double Gdd[3]) {
+  (void)wk;
+  an_strain(m, m->X[p], t, G, Gd, Gdd);
+}
+
+/* G = Gamma_d - E1 and its rates at one (X, t). */
+void an_strain(const an_model *m, double X, double t, double G[3], double Gdot[3],
+               double Gddot[3]) {
+  const an_config *cfg = &m->cfg;
+  for (int k = 0; k < 3; k++) G[k] = Gdot[k] = Gddot[k] = 0;
+  switch (cfg->gait.type) {
+  case AN_GAIT_USER:
+    if (cfg->gait.strain_fn) {
+      double K[9];
+      cfg->gait.strain_fn(X, t, cfg->gait.user_data, K, K + 3, K + 6, G, Gdot, Gddot);
+    }
+    return;
+  case AN_GAIT_WAVE:
+    for (int c = 0; c < 3; c++) {
+      const an_wave *w = &cfg->gait.wave[3 + c];
+      wave_time g;
+      wave_time_eval(w, t, &g);
+      double a = 2.0 * M_PI * X / w->wavelength + w->phase;
+      wave_point(w, &g, envelope(w, X), sin(a), cos(a), G + c, Gdot + c, Gddot + c);
+    }
+    return;
+  default: return;
   }
 }

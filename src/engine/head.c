@@ -17,10 +17,13 @@
  * Without acc (the first loop), out = W [f; r_e x f + tau], the weighted
  * integrand of F_dl - F_e (eqs. 55-56); with acc (the second loop), out =
  * [f; tau] = [n'; right side of eq. 64 less t1 x n].  Head frame, SoA 6 x npoint.
- * One pass over arrays, no calls: the compiler vectorises it. */
+ * With strain (Gamma imposed), every Morison coefficient of the slice, drag
+ * and added mass, scales with its thickness 1 + G1 along t1 (docs/model.md
+ * "Stretch and shear").  One pass over arrays, no calls: the compiler
+ * vectorises it. */
 static inline __attribute__((always_inline)) void
 densities(const an_model *restrict m, const struct an_shape *restrict s, const an_headvel *hv,
-          const double *acc, const int with_acc, double *restrict out) {
+          const double *acc, const int with_acc, const int strain, double *restrict out) {
   const int P = m->npoint;
   const double *restrict S = s->S, *restrict C = m->priv->pc;
   const double v0 = hv->vr[0], v1 = hv->vr[1], v2 = hv->vr[2]; /* relative to the water */
@@ -42,6 +45,7 @@ densities(const an_model *restrict m, const struct an_shape *restrict s, const a
   const double *restrict CL1 = CV(AN_C_LD1), *restrict CL2 = CV(AN_C_LD2), *restrict CL3 = CV(AN_C_LD3);
   const double *restrict CAD = CV(AN_C_AD1), *restrict CM2 = CV(AN_C_LM2), *restrict CM3 = CV(AN_C_LM3);
   const double *restrict CAM = CV(AN_C_AM1);
+  const double *restrict TH = SV(AN_S_GM); /* G1: the slice is 1 + G1 thick */
   double *restrict O0 = out, *restrict O1 = out + P, *restrict O2 = out + 2 * (size_t)P;
   double *restrict O3 = out + 3 * (size_t)P, *restrict O4 = out + 4 * (size_t)P;
   double *restrict O5 = out + 5 * (size_t)P;
@@ -82,16 +86,20 @@ densities(const an_model *restrict m, const struct an_shape *restrict s, const a
       A0 += bo0; A1 += bo1; A2 += bo2;
     }
     double fd[3], cd1;
-    const double Cl[3] = {CL1[p], CL2[p], CL3[p]};
+    const double th = strain ? 1.0 + TH[p] : 1.0;
+    const double Cl[3] = {strain ? th * CL1[p] : CL1[p], strain ? th * CL2[p] : CL2[p],
+                          strain ? th * CL3[p] : CL3[p]};
+    const double cm2 = strain ? th * CM2[p] : CM2[p], cm3 = strain ? th * CM3[p] : CM3[p];
+    const double cam = strain ? th * CAM[p] : CAM[p];
     const double Vv[3] = {V0, V1, V2};
-    an_drag_density(Cl, CAD[p], Vv, W0, fd, &cd1);
+    an_drag_density(Cl, strain ? th * CAD[p] : CAD[p], Vv, W0, fd, &cd1);
     const double rA = CRA[p], J1 = CJ1[p], J2 = CJ2[p], J3 = CJ3[p];
     const double fs0 = fd[0] - rA * G0;
-    const double fs1 = fd[1] - (rA + CM2[p]) * G1;
-    const double fs2 = fd[2] - (rA + CM3[p]) * G2;
+    const double fs1 = fd[1] - (rA + cm2) * G1;
+    const double fs2 = fd[2] - (rA + cm3) * G2;
     /* omega x (rho J omega), section frame */
     const double JW0 = J1 * W0, JW1 = J2 * W1, JW2 = J3 * W2;
-    double ts0 = cd1 - (J1 + CAM[p]) * A0 - (W1 * JW2 - W2 * JW1);
+    double ts0 = cd1 - (J1 + cam) * A0 - (W1 * JW2 - W2 * JW1);
     double ts1 = -J2 * A1 - (W2 * JW0 - W0 * JW2);
     double ts2 = -J3 * A2 - (W0 * JW1 - W1 * JW0);
     double wt = 1.0;
@@ -113,7 +121,8 @@ densities(const an_model *restrict m, const struct an_shape *restrict s, const a
 /* The densities of the second loop ([n'; tau], head frame, SoA 6 x npoint). */
 void an_wrench_densities(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                          const double acc[6], double *out) {
-  densities(m, s, hv, acc, 1, out);
+  if (m->priv->strain) densities(m, s, hv, acc, 1, 1, out);
+  else densities(m, s, hv, acc, 1, 0, out);
 }
 
 /* Head acceleration acc = [rddot_o; omegadot_o] in F_o (eq. 61); 0 if II is
@@ -121,7 +130,8 @@ void an_wrench_densities(const an_model *m, const struct an_shape *s, const an_h
 int an_head_solve(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                   double *out, double acc[6]) {
   if (!s->spd) return 0;
-  densities(m, s, hv, NULL, 0, out);
+  if (m->priv->strain) densities(m, s, hv, NULL, 0, 1, out);
+  else densities(m, s, hv, NULL, 0, 0, out);
   /* F_dl(0) - F_e(0) = [f_d,head; 0] (eqs. 57-58), t1o = e1 in F_o */
   double F[6] = {an_fluid_head_drag(m, hv->vr[0]), 0, 0, 0, 0, 0};
   const int P = m->npoint;

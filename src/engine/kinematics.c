@@ -111,6 +111,42 @@ static void trans_densities(int P, const double *restrict S, const double *restr
   }
 }
 
+/* The same with Gamma = E1 + G imposed (docs/model.md "Stretch and shear"):
+ * with gam = Q Gamma, gd = Q Gdot, gdd = Q Gddot (G SoA in g, Gdot and Gddot
+ * in its components 3-5 and 6-8), the densities of r_e, u and g0 are
+ * gam, w x gam + gd, a x gam + w x (w x gam) + 2 w x gd + gdd.  G = 0 gives
+ * the bits of trans_densities. */
+static void trans_densities_strain(int P, const double *restrict S, const double *restrict H,
+                                   const double *restrict g, double *restrict tr) {
+#pragma GCC ivdep
+  for (int p = 0; p < P; p++) {
+    const double q0 = S[0 * P + p], q1 = S[1 * P + p], q2 = S[2 * P + p];
+    const double q3 = S[3 * P + p], q4 = S[4 * P + p], q5 = S[5 * P + p];
+    const double q6 = S[6 * P + p], q7 = S[7 * P + p], q8 = S[8 * P + p];
+    double v[9]; /* Q G, Q Gdot, Q Gddot */
+    for (int k = 0; k < 3; k++) {
+      const double x = g[(3 * k) * P + p], y = g[(3 * k + 1) * P + p], z = g[(3 * k + 2) * P + p];
+      v[3 * k] = q0 * x + q1 * y + q2 * z;
+      v[3 * k + 1] = q3 * x + q4 * y + q5 * z;
+      v[3 * k + 2] = q6 * x + q7 * y + q8 * z;
+    }
+    const double tx = q0 + v[0], ty = q3 + v[1], tz = q6 + v[2];
+    const double wx = H[3 * P + p], wy = H[4 * P + p], wz = H[5 * P + p];
+    const double ax = H[9 * P + p], ay = H[10 * P + p], az = H[11 * P + p];
+    const double cx = wy * tz - wz * ty, cy = wz * tx - wx * tz, cz = wx * ty - wy * tx;
+    const double dx = wy * v[5] - wz * v[4], dy = wz * v[3] - wx * v[5], dz = wx * v[4] - wy * v[3];
+    tr[0 * P + p] = tx;
+    tr[1 * P + p] = ty;
+    tr[2 * P + p] = tz;
+    tr[3 * P + p] = cx + v[3];
+    tr[4 * P + p] = cy + v[4];
+    tr[5 * P + p] = cz + v[5];
+    tr[6 * P + p] = ay * tz - az * ty + wy * cz - wz * cy + 2.0 * dx + v[6];
+    tr[7 * P + p] = az * tx - ax * tz + wz * cx - wx * cz + 2.0 * dy + v[7];
+    tr[8 * P + p] = ax * ty - ay * tx + wx * cy - wy * cx + 2.0 * dz + v[8];
+  }
+}
+
 /* x_s = Q^T x at every point (SoA; Q in S, x and x_s three arrays each). */
 static void to_section(int P, const double *restrict S, const double *restrict x,
                        double *restrict xs) {
@@ -127,15 +163,21 @@ static void to_section(int P, const double *restrict S, const double *restrict x
  * order (ii[k P + p]): [[Ms, -Ms hat r], [hat r Ms, Jt - hat r Ms hat r]] with,
  * from the section axes t_k (columns of Q), Ms = sum_k ms_k t_k t_k^T,
  * ms = rho A + (0, C_lm2, C_lm3), and Jt = sum_k jt_k t_k t_k^T,
- * jt = rho J + (C_am1, 0, 0) (eqs. 6, 15).  Q in S, r_e in H (0-2). */
-static void inertia_points(const an_model *m, int P, const double *restrict S,
-                           const double *restrict H, double *restrict ii) {
+ * jt = rho J + (C_am1, 0, 0) (eqs. 6, 15).  Q in S, r_e in H (0-2).  With
+ * strain, the added masses of the slice scale with its thickness 1 + G1
+ * (docs/model.md "Stretch and shear"; G1 in g1). */
+static inline __attribute__((always_inline)) void
+inertia_points(const an_model *m, int P, const double *restrict S, const double *restrict H,
+               const double *restrict g1, const int strain, double *restrict ii) {
   const double *restrict C = m->priv->pc;
 #pragma GCC ivdep
   for (int p = 0; p < P; p++) {
     const double W = C[AN_C_W * P + p], rA = C[AN_C_RA * P + p];
-    const double m1 = rA, m2 = rA + C[AN_C_LM2 * P + p], m3 = rA + C[AN_C_LM3 * P + p];
-    const double j1 = C[AN_C_J1 * P + p] + C[AN_C_AM1 * P + p];
+    const double th = strain ? 1.0 + g1[p] : 1.0;
+    const double m1 = rA;
+    const double m2 = rA + (strain ? th * C[AN_C_LM2 * P + p] : C[AN_C_LM2 * P + p]);
+    const double m3 = rA + (strain ? th * C[AN_C_LM3 * P + p] : C[AN_C_LM3 * P + p]);
+    const double j1 = C[AN_C_J1 * P + p] + (strain ? th * C[AN_C_AM1 * P + p] : C[AN_C_AM1 * P + p]);
     const double j2 = C[AN_C_J2 * P + p], j3 = C[AN_C_J3 * P + p];
     const double a0 = S[0 * P + p], a1 = S[1 * P + p], a2 = S[2 * P + p];
     const double b0 = S[3 * P + p], b1 = S[4 * P + p], b2 = S[5 * P + p];
@@ -172,9 +214,12 @@ static void inertia_points(const an_model *m, int P, const double *restrict S,
 }
 
 /* The body's shape at time t: R_e, r_e and their exact time derivatives at every
- * point, then II (eqs. 54, 57) and its Cholesky factor. */
+ * point, then II (eqs. 54, 57) and its Cholesky factor; the stretch-shear path
+ * (Gamma imposed) is chosen once per shape. */
 void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape *s) {
   an_gait_eval(m, wk, t, wk->K, wk->Kd, wk->Kdd);
+  const int strain = m->priv->strain;
+  if (strain) an_strain_eval(m, wk, t, wk->gt);
   const int P = m->npoint, n = m->nnode - 1, NS = 2 * n;
   double *S = s->S, *H = wk->hsoa, *ej = wk->ej;
   for (int j = 0; j < 9; j++) S[j * P] = j % 4 == 0; /* node 0: R_e = 1, r_e = w = ... = 0 */
@@ -189,7 +234,8 @@ void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape 
   /* translations (eqs. 49, 51, 53): densities at every point, the increments
    * of each interval (Simpson, and the quadratic rule on the first half), then
    * their running sums; t1 -> r_e, w x t1 -> u, a x t1 + w x (w x t1) -> g0 */
-  trans_densities(P, S, H, wk->tr);
+  if (strain) trans_densities_strain(P, S, H, wk->gt, wk->tr);
+  else trans_densities(P, S, H, wk->tr);
   double *incF = wk->om, *incH = wk->om + n; /* om is free again */
   static const int dst[9] = {0, 1, 2, 6, 7, 8, 12, 13, 14};
   for (int f = 0; f < 9; f++) {
@@ -207,7 +253,8 @@ void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape 
     }
   }
   /* II of eq. 54 with the head's added mass (57): c_m,head t1o t1o^T, t1o = e1 */
-  inertia_points(m, P, S, H, wk->ii);
+  if (strain) inertia_points(m, P, S, H, wk->gt, 1, wk->ii);
+  else inertia_points(m, P, S, H, NULL, 0, wk->ii);
   static const int ui[21] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 14, 15, 16, 17, 21, 22, 23, 28, 29, 35};
   for (int k = 0; k < 21; k++) s->II[ui[k]] = an_sum4(wk->ii + (size_t)k * P, P);
   s->II[0] += m->Cm_head;
@@ -215,6 +262,7 @@ void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape 
     for (int j = 0; j < i; j++) s->II[6 * i + j] = s->II[6 * j + i];
   /* the fields in the section frame: x_s = Q^T x (SoA, after Q in S) */
   for (int v = 0; v < 5; v++) to_section(P, S, H + 3 * v * P, S + (AN_S_P + 3 * v) * P);
+  if (strain) memcpy(S + (size_t)AN_S_GM * P, wk->gt, 3 * sizeof(double) * (size_t)P);
   s->spd = an_chol(6, s->II, s->Lc);
   s->t = t;
   s->valid = 1;

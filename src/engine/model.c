@@ -11,7 +11,7 @@ an_model *an_model_create(const an_config *cfg, char *err, size_t errlen) {
     snprintf(err, errlen, "numerics.nodes: must be >= 2, got %d", cfg->numerics.nodes);
     return NULL;
   }
-  if (cfg->gait.type == AN_GAIT_USER && !cfg->gait.user_fn) {
+  if (cfg->gait.type == AN_GAIT_USER && !cfg->gait.user_fn && !cfg->gait.strain_fn) {
     snprintf(err, errlen, "gait: user law without a callback");
     return NULL;
   }
@@ -38,6 +38,8 @@ an_model *an_model_create(const an_config *cfg, char *err, size_t errlen) {
                               m->Clm[2 * p],      m->Clm[2 * p + 1],  m->Cam1[p]};
     for (int k = 0; k < AN_C_N; k++) m->priv->pc[(size_t)k * P + p] = v[k];
   }
+  m->priv->strain = cfg->body.kinematics == AN_KIN_EXTENSIBLE ||
+                    cfg->body.kinematics == AN_KIN_REISSNER;
   if (an_gait_prepare(m, err, errlen)) {
     an_model_free(m);
     return NULL;

@@ -36,11 +36,20 @@ void an_torque_loop(const an_model *m, an_work *wk, const struct an_shape *s,
   int nint = m->nnode - 1;
   /* n' = f_drag' - (rho A + c_lm) rddot (eq. 63) */
   for (int i = 0; i < nint; i++) interval(m, i, nd, n);
-  for (int p = 0; p < m->npoint; p++) { /* C' = tau - t1 x n (eq. 64 times R) */
+  const int strain = m->priv->strain; /* the arm: r' = R Gamma, t1 when Gamma = E1 */
+  for (int p = 0; p < m->npoint; p++) { /* C' = tau - r' x n (eq. 64 times R) */
     double t1[3], tn[3];
     t1[0] = s->S[p];
     t1[1] = s->S[3 * P + p];
     t1[2] = s->S[6 * P + p];
+    if (strain) {
+      const double *g = s->S + (size_t)AN_S_GM * P + p;
+      double gs[3] = {g[0], g[P], g[2 * P]}, gh[3];
+      for (int r = 0; r < 3; r++)
+        gh[r] = s->S[(3 * r) * P + p] * gs[0] + s->S[(3 * r + 1) * P + p] * gs[1] +
+                s->S[(3 * r + 2) * P + p] * gs[2];
+      for (int k = 0; k < 3; k++) t1[k] += gh[k];
+    }
     an_cross(t1, n + 3 * p, tn);
     for (int k = 0; k < 3; k++) Cd[3 * p + k] -= tn[k];
   }

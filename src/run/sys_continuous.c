@@ -15,7 +15,8 @@ static const char *const HEAD_COLS[] = {
 static const char *const TORQUE_COLS[] = {"t", "X", "M1", "M2", "M3", "n1", "n2", "n3", "probe"};
 static const char *const FIELDS_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "qx", "qy",
                                           "qz", "vx", "vy", "vz", "wx", "wy", "wz", "n1",
-                                          "n2", "n3", "M1", "M2", "M3", "K1", "K2", "K3"};
+                                          "n2", "n3", "M1", "M2", "M3", "K1", "K2", "K3",
+                                          "G1", "G2", "G3"};
 static const char *const BODY_COLS[] = {"X",    "b",    "c",    "rhoA", "rhoJ1",
                                         "rhoJ2", "rhoJ3", "Cld1", "Cld2", "Cld3",
                                         "Clm2", "Clm3", "Cad1", "Cam1"};
@@ -141,8 +142,9 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, char *err
   }
   if (snap)
     for (int j = 0; j < m->nnode; j++) {
-      double K[3], Kd[3], Kdd[3], *r = s->row;
+      double K[3], Kd[3], Kdd[3], G[3], *r = s->row;
       an_gait_point(m, d->work, 2 * j, d->t, K, Kd, Kdd);
+      an_strain_point(m, d->work, 2 * j, d->t, G, Kd, Kdd);
       put(&r, &d->t, 1);
       put(&r, m->X + 2 * j, 1);
       put(&r, d->r + 3 * j, 3);
@@ -152,6 +154,7 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, char *err
       put(&r, d->n + 3 * j, 3);
       put(&r, d->M + 3 * j, 3);
       put(&r, K, 3);
+      put(&r, G, 3);
       if (k->rows(k, AN_TAB_FIELDS, 1, s->row, err, n)) return -1;
     }
   return 0;
