@@ -379,7 +379,7 @@ static void test_history_decimation(void **state) {
   for (int i = 0; i < n; i++) {
     double t = dt * i;
     M[2] = i == 12345 ? 7.5 : 1; /* one spike */
-    an_metrics_point p = {t, {-v * t, 0, 0}, {-v, 0, 0}, {1, 0, 0, 0}, P, 2, 1, X, M, 0, 0};
+    an_metrics_point p = {t, {-v * t, 0, 0}, {-v, 0, 0}, {1, 0, 0, 0}, P, 2, 1, X, M, 0, 0, NULL, 0};
     an_metrics_add(a, &p);
   }
   an_metrics_result r;

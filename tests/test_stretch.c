@@ -469,6 +469,42 @@ static void test_refusals(void **state) {
   assert_null(f); /* nothing written */
 }
 
+/* 10. The metrics of the actuated forces: extensible reports n1 only (its peak
+ *     over the nodes and samples, where and when), reissner n1..n3; spherical
+ *     none. */
+static void test_force_metrics(void **state) {
+  (void)state;
+  for (int kin = AN_KIN_SPHERICAL; kin <= AN_KIN_REISSNER; kin++) {
+    an_config c = gait_of((an_kinematics_kind)kin);
+    c.numerics.t_end = 2.0;
+    an_model *m = tu_model(&c);
+    an_data *d = an_data_create(m);
+    an_metrics *a = an_metrics_create(m);
+    double peak[3] = {0, 0, 0};
+    for (int k = 1; k <= 100; k++) {
+      assert_int_equal(an_advance(m, d, 0.02 * k), AN_OK);
+      assert_int_equal(an_fields(m, d), AN_OK);
+      an_metrics_sample(a, m, d);
+      for (int i = 0; i < 3 * m->nnode; i++) peak[i % 3] = fmax(peak[i % 3], fabs(d->n[i]));
+    }
+    an_metrics_result r;
+    an_metrics_finish(a, &r);
+    int want = kin == AN_KIN_REISSNER ? 3 : kin == AN_KIN_EXTENSIBLE ? 1 : 0;
+    assert_int_equal(r.nforce, want);
+    for (int k = 0; k < 3; k++) {
+      if (k < want) {
+        assert_true(r.n_peak[k] == peak[k] && peak[k] > 0);
+        assert_true(r.n_rms[k] > 0 && r.n_rms[k] < peak[k]);
+      } else {
+        assert_true(isnan(r.n_peak[k]) && isnan(r.n_rms[k]));
+      }
+    }
+    an_metrics_free(a);
+    an_data_free(d);
+    an_model_free(m);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_zero_strain),
@@ -477,6 +513,7 @@ int main(void) {
       cmocka_unit_test(test_work_energy),   cmocka_unit_test(test_tail_closure),
       cmocka_unit_test(test_orders),        cmocka_unit_test(test_mirror),
       cmocka_unit_test(test_rigid_motion),  cmocka_unit_test(test_refusals),
+      cmocka_unit_test(test_force_metrics),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

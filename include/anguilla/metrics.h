@@ -45,6 +45,9 @@ typedef struct an_metrics_result {
   double M_peak[3];        /* max |M_k| over nodes and samples [N m] */
   double M_peak_X[3], M_peak_t[3]; /* where and when [m], [s] */
   double M_rms[3];         /* sqrt(window mean of (1/L) int M_k^2 dX), trapezoid [N m] */
+  int nforce;              /* actuated force components: 1 (n1, extensible), 3 (reissner), 0 */
+  double n_peak[3], n_peak_X[3], n_peak_t[3]; /* max |n_k|, k < nforce, where, when; else NAN */
+  double n_rms[3];         /* as M_rms for n_k, k < nforce [N]; else NAN */
   double closure_force, closure_force_t;   /* largest |n(L)|/max|n| and when */
   double closure_torque, closure_torque_t; /* largest |M(L)|/max|M| and when */
   double mean_velocity[3]; /* mean head velocity over the last gait period of the run [m/s] */
@@ -60,6 +63,8 @@ typedef struct an_metrics_point {
   int nM, Xstride;
   const double *X, *M;
   double closure_force, closure_torque; /* NAN where not defined (discrete) */
+  const double *n;   /* the internal forces (nM x 3, section frame), or NULL */
+  int nforce;        /* how many of n1, n2, n3 are actuated (0: none, the default) */
 } an_metrics_point;
 
 #define AN_METRICS_MAX_ROWS (1 << 18) /* history rows; past them one sample in 2, 4, ... is kept */

@@ -9,17 +9,19 @@
 #include "engine.h"
 
 /* Columns of one history row. */
-enum { H_T = 0, H_R = 1, H_V = 4, H_P = 7, H_S = 8, H_N = 11 };
+enum { H_T = 0, H_R = 1, H_V = 4, H_P = 7, H_S = 8, H_F = 11, H_N = 14 };
 
 struct an_metrics {
   int cap, n;        /* history rows allocated, stored */
   int nseen;         /* samples seen (stored or not) */
   int stride;        /* rows kept: one sample in stride (doubles when the history is full) */
   int prov;          /* the last row is the newest sample, not one of those kept */
-  double *h;         /* cap x H_N: t, r_o, v_o, power, (1/L) int M_k^2 dX */
+  double *h;         /* cap x H_N: t, r_o, v_o, power, (1/L) int M_k^2 dX, (1/L) int n_k^2 dX */
   double T, t_ramp, L, mass;
   double h0[3];      /* horizontal heading at the first sample (unit, or 0) */
   double M_peak[3], M_peak_X[3], M_peak_t[3];
+  double F_peak[3], F_peak_X[3], F_peak_t[3]; /* the actuated forces n_1..n_nforce */
+  int nforce;
   double P_peak, P_peak_t;
   double cf, cf_t, cm, cm_t;
 };
@@ -37,7 +39,7 @@ an_metrics *an_metrics_create_for(double T, double t_ramp, double L, double mass
   a->cap = 256;
   a->h = malloc(sizeof(double) * H_N * (size_t)a->cap);
   if (!a->h) { free(a); return NULL; }
-  for (int k = 0; k < 3; k++) a->M_peak[k] = -1;
+  for (int k = 0; k < 3; k++) a->M_peak[k] = a->F_peak[k] = -1;
   a->T = T;
   a->t_ramp = t_ramp;
   a->L = L;
@@ -55,8 +57,10 @@ void an_metrics_free(an_metrics *a) {
 
 /* Record one sample of the continuous body (after an_fields). */
 void an_metrics_sample(an_metrics *a, const an_model *m, const an_data *d) {
+  an_kinematics_kind kin = m->cfg.body.kinematics;
   an_metrics_point p = {d->t, {0}, {0}, {0}, d->power, m->nnode, 2, m->X, d->M,
-                        d->closure_force, d->closure_torque};
+                        d->closure_force, d->closure_torque, d->n,
+                        kin == AN_KIN_REISSNER ? 3 : kin == AN_KIN_EXTENSIBLE ? 1 : 0};
   memcpy(p.r_o, d->r_o, sizeof p.r_o);
   memcpy(p.v_o, d->v_o, sizeof p.v_o);
   memcpy(p.q_o, d->q_o, sizeof p.q_o);
@@ -86,24 +90,35 @@ static int history_room(an_metrics *a) {
   return a->n < a->cap;
 }
 
-/* Record one sample: peaks and running sums now, the time series row once in
- * stride samples (always the latest: a row that was not kept is replaced). */
-void an_metrics_add(an_metrics *a, const an_metrics_point *pt) {
-  double S[3] = {0, 0, 0};
+/* Peaks (value, X, t) of |V_k|, k < nk, over the nodes of sample pt (V nM x 3)
+ * and S_k = int V_k^2 dX (trapezoid on the node values). */
+static void field_peaks(const an_metrics_point *pt, const double *V, int nk, double *peak,
+                        double *pX, double *pT, double S[3]) {
   const double *X = pt->X;
   for (int i = 0; i < pt->nM; i++) {
-    const double *M = pt->M + 3 * i;
+    const double *M = V + 3 * i;
     double Xi = X[(size_t)pt->Xstride * i];
-    for (int k = 0; k < 3; k++)
-      if (fabs(M[k]) > a->M_peak[k]) {
-        a->M_peak[k] = fabs(M[k]);
-        a->M_peak_X[k] = Xi;
-        a->M_peak_t[k] = pt->t;
+    for (int k = 0; k < nk; k++)
+      if (fabs(M[k]) > peak[k]) {
+        peak[k] = fabs(M[k]);
+        pX[k] = Xi;
+        pT[k] = pt->t;
       }
     if (i + 1 < pt->nM) { /* trapezoid in X on the node values */
       const double *M1 = M + 3, h = X[(size_t)pt->Xstride * (i + 1)] - Xi;
-      for (int k = 0; k < 3; k++) S[k] += 0.5 * h * (M[k] * M[k] + M1[k] * M1[k]);
+      for (int k = 0; k < nk; k++) S[k] += 0.5 * h * (M[k] * M[k] + M1[k] * M1[k]);
     }
+  }
+}
+
+/* Record one sample: peaks and running sums now, the time series row once in
+ * stride samples (always the latest: a row that was not kept is replaced). */
+void an_metrics_add(an_metrics *a, const an_metrics_point *pt) {
+  double S[3] = {0, 0, 0}, F[3] = {0, 0, 0};
+  field_peaks(pt, pt->M, 3, a->M_peak, a->M_peak_X, a->M_peak_t, S);
+  if (pt->n && pt->nforce > 0) {
+    a->nforce = pt->nforce > 3 ? 3 : pt->nforce;
+    field_peaks(pt, pt->n, a->nforce, a->F_peak, a->F_peak_X, a->F_peak_t, F);
   }
   if (a->nseen == 0 || pt->power > a->P_peak) { a->P_peak = pt->power; a->P_peak_t = pt->t; }
   if (a->nseen == 0 || pt->closure_force > a->cf) { a->cf = pt->closure_force; a->cf_t = pt->t; }
@@ -130,6 +145,7 @@ void an_metrics_add(an_metrics *a, const an_metrics_point *pt) {
   memcpy(row + H_V, pt->v_o, 3 * sizeof(double));
   row[H_P] = pt->power;
   for (int k = 0; k < 3; k++) row[H_S + k] = a->L > 0 ? S[k] / a->L : 0;
+  for (int k = 0; k < 3; k++) row[H_F + k] = a->L > 0 ? F[k] / a->L : 0;
 }
 
 /* Index i of the history segment [t_i, t_i+1] that holds t (n >= 2). */
@@ -225,6 +241,8 @@ void an_metrics_finish(const an_metrics *a, an_metrics_result *r) {
                           &r->closure_torque, &r->closure_torque_t};
   for (size_t k = 0; k < sizeof nan_fields / sizeof nan_fields[0]; k++) *nan_fields[k] = NAN;
   for (int k = 0; k < 3; k++) r->M_peak[k] = r->M_peak_X[k] = r->M_peak_t[k] = r->M_rms[k] = NAN;
+  for (int k = 0; k < 3; k++) r->n_peak[k] = r->n_peak_X[k] = r->n_peak_t[k] = r->n_rms[k] = NAN;
+  r->nforce = a->nforce;
   for (int k = 0; k < 3; k++) r->mean_velocity[k] = 0;
   r->nsample = a->nseen;
   if (a->n == 0) return;
@@ -232,6 +250,11 @@ void an_metrics_finish(const an_metrics *a, an_metrics_result *r) {
     r->M_peak[k] = a->M_peak[k];
     r->M_peak_X[k] = a->M_peak_X[k];
     r->M_peak_t[k] = a->M_peak_t[k];
+  }
+  for (int k = 0; k < a->nforce; k++) {
+    r->n_peak[k] = a->F_peak[k];
+    r->n_peak_X[k] = a->F_peak_X[k];
+    r->n_peak_t[k] = a->F_peak_t[k];
   }
   r->power_peak = a->P_peak;
   r->power_peak_t = a->P_peak_t;
@@ -308,6 +331,8 @@ void an_metrics_finish(const an_metrics *a, an_metrics_result *r) {
     double s = integral(a, H_S + k, w0, t1, NULL) / (t1 - w0);
     r->M_rms[k] = sqrt(fmax(s, 0));
   }
+  for (int k = 0; k < a->nforce; k++)
+    r->n_rms[k] = sqrt(fmax(integral(a, H_F + k, w0, t1, NULL) / (t1 - w0), 0));
 }
 
 /* A JSON number at full precision, or null when not finite. */
@@ -373,7 +398,20 @@ void an_metrics_write_json(const an_metrics_result *r, FILE *f) {
     jkey(f, ", ", "rms", r->M_rms[k], 0);
     fputs(k < 2 ? "},\n" : "}\n", f);
   }
-  fprintf(f, "%s},\n%s\"closure\": {", I, I);
+  fprintf(f, "%s},\n", I);
+  if (r->nforce > 0) { /* the actuated forces of body.kinematics extensible, reissner */
+    fprintf(f, "%s\"force\": {\n", I);
+    for (int k = 0; k < r->nforce; k++) {
+      fprintf(f, "%s  \"n%d\": {", I, k + 1);
+      jkey(f, "", "peak", r->n_peak[k], 0);
+      jkey(f, ", ", "X", r->n_peak_X[k], 0);
+      jkey(f, ", ", "t", r->n_peak_t[k], 0);
+      jkey(f, ", ", "rms", r->n_rms[k], 0);
+      fputs(k < r->nforce - 1 ? "},\n" : "}\n", f);
+    }
+    fprintf(f, "%s},\n", I);
+  }
+  fprintf(f, "%s\"closure\": {", I);
   jkey(f, "", "force", r->closure_force, 0);
   jkey(f, ", ", "force_t", r->closure_force_t, 0);
   jkey(f, ", ", "torque", r->closure_torque, 0);
@@ -425,6 +463,12 @@ void an_metrics_print(const an_metrics_result *r, FILE *f) {
     fprintf(f, "      M%d             %-12s %-10s %-10s %s\n", k + 1,
             fmt(b[0], 48, "%.4g", r->M_peak[k]), fmt(b[1], 48, "%.4g", r->M_peak_X[k]),
             fmt(b[2], 48, "%.4g", r->M_peak_t[k]), fmt(b[3], 48, "%.4g", r->M_rms[k]));
+  if (r->nforce > 0)
+    fprintf(f, "    actuated force   peak [N]     at X [m]   at t [s]   rms [N]\n");
+  for (int k = 0; k < r->nforce; k++)
+    fprintf(f, "      n%d             %-12s %-10s %-10s %s\n", k + 1,
+            fmt(b[0], 48, "%.4g", r->n_peak[k]), fmt(b[1], 48, "%.4g", r->n_peak_X[k]),
+            fmt(b[2], 48, "%.4g", r->n_peak_t[k]), fmt(b[3], 48, "%.4g", r->n_rms[k]));
   fprintf(f, "    tail residuals   |n(L)|/max|n| %s at t = %s s, |M(L)|/max|M| %s at t = %s s\n",
           fmt(b[0], 48, "%.2e", r->closure_force), fmt(b[1], 48, "%.4g", r->closure_force_t),
           fmt(b[2], 48, "%.2e", r->closure_torque), fmt(b[3], 48, "%.4g", r->closure_torque_t));

@@ -212,7 +212,7 @@ static void metrics(an_system *s, an_metrics *a) {
   double P = 0;
   for (int j = 1; j <= ch->n; j++)
     for (int k = 0; k < ch->nd; k++) P += cd->tau[3 * j + k] * cd->nu[3 * j + k];
-  an_metrics_point p = {cd->t, {0}, {0}, {0}, P, ch->n, 1, ch->X + 1, cd->Mj + 3, NAN, NAN};
+  an_metrics_point p = {cd->t, {0}, {0}, {0}, P, ch->n, 1, ch->X + 1, cd->Mj + 3, NAN, NAN, NULL, 0};
   memcpy(p.r_o, cd->r_o, sizeof p.r_o);
   memcpy(p.v_o, cd->v_o, sizeof p.v_o);
   memcpy(p.q_o, cd->q_o, sizeof p.q_o);
