@@ -107,6 +107,43 @@ static void run_loop(void) {
   an_config_free(&c);
 }
 
+/* One wave component: h_o (a sin(2 pi (X / lambda - t / T) + phase) + offset). */
+static void wave(an_wave *w, double a, double lambda, double phase, double offset) {
+  w->nenv = 1;
+  w->env[0] = a;
+  w->wavelength = lambda;
+  w->period = 1.0;
+  w->phase = phase;
+  w->offset = offset;
+}
+
+/* Section 6: a step with Gamma imposed (body.kinematics reissner: stretch and
+ * both shears) against the same 3-D wave gait inextensible, N = 81, every shape
+ * computed, warm; and reissner with G = 0 (the stretch-shear path alone). */
+static void strain_steps(void) {
+  printf("\n6. Gamma imposed (reissner) against inextensible (spherical): 3-D wave, N = 81,\n"
+         "   every shape computed, warm, us per RK4 step\n");
+  an_config c = config(3, 81);
+  c.gait.type = AN_GAIT_WAVE;
+  wave(&c.gait.wave[0], 0.4, 1.0, 0.3, 0.1);
+  wave(&c.gait.wave[1], 0.5, 1.2, 0.0, 0.2);
+  wave(&c.gait.wave[2], 2.0, 1.0, 0.0, 0.5);
+  int steps;
+  double us[3];
+  const char *what[3] = {"spherical (Gamma = E1)", "reissner, G1 = G2 = G3 = 0",
+                         "reissner, stretch and both shears"};
+  for (int k = 0; k < 3; k++) {
+    if (k == 1) c.body.kinematics = AN_KIN_REISSNER;
+    if (k == 2) {
+      wave(&c.gait.wave[3], 0.08, 1.0, 0.0, 0.05);
+      wave(&c.gait.wave[4], 0.05, 0.8, 0.7, 0.0);
+      wave(&c.gait.wave[5], 0.04, 1.0, -0.4, 0.02);
+    }
+    us[k] = 1e6 * timed(&c, 10.0, 9, 0, 0, &steps) / steps;
+    printf("   %-40s %10.2f us/step %8.3f x spherical\n", what[k], us[k], us[k] / us[0]);
+  }
+}
+
 /* Print the tables. */
 int main(int argc, char **argv) {
   int quick = argc > 1 && !strcmp(argv[1], "--quick");
@@ -179,5 +216,6 @@ int main(int argc, char **argv) {
     an_chain_free(ch);
   }
   run_loop();
+  strain_steps();
   return 0;
 }
