@@ -505,6 +505,23 @@ static void test_force_metrics(void **state) {
   }
 }
 
+/* 11. examples/stretch.yaml loads as the spiral's wave under reissner with a
+ *     stretch and a shear, and closes its tail over its first second. */
+static void test_example(void **state) {
+  (void)state;
+  an_config c;
+  char err[512];
+  if (an_config_load(&c, "examples/stretch.yaml", 0, NULL, err, sizeof err))
+    fail_msg("%s", err);
+  assert_int_equal(c.body.kinematics, AN_KIN_REISSNER);
+  assert_true(c.gait.wave[3].nenv == 1 && c.gait.wave[4].offset == 0.01);
+  double wn, wm;
+  c.numerics.t_end = 1.0;
+  closure_of(&c, 1.0, &wn, &wm);
+  assert_true(wn <= 1e-6 && wm <= 1e-6);
+  an_config_free(&c);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_zero_strain),
@@ -513,7 +530,7 @@ int main(void) {
       cmocka_unit_test(test_work_energy),   cmocka_unit_test(test_tail_closure),
       cmocka_unit_test(test_orders),        cmocka_unit_test(test_mirror),
       cmocka_unit_test(test_rigid_motion),  cmocka_unit_test(test_refusals),
-      cmocka_unit_test(test_force_metrics),
+      cmocka_unit_test(test_force_metrics), cmocka_unit_test(test_example),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
