@@ -522,6 +522,67 @@ static void test_example(void **state) {
   an_config_free(&c);
 }
 
+/* Write the law of c (K and G, every component) sampled on a grid of nx X and
+ * nt times over [0, T] as a gait.file CSV with the columns G1, G2, G3. */
+static void write_table(const an_config *c, const char *path, int nx, int nt, double T) {
+  an_model *m = tu_model(c);
+  FILE *f = fopen(path, "w");
+  assert_non_null(f);
+  fputs("X,t,K1,K2,K3,G1,G2,G3\n", f);
+  for (int j = 0; j < nt; j++)
+    for (int i = 0; i < nx; i++) {
+      double X = m->L * i / (nx - 1), t = T * j / (nt - 1), K[9], G[9];
+      an_curvature(m, X, t, K, K + 3, K + 6);
+      an_strain(m, X, t, G, G + 3, G + 6);
+      fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", X, t, K[0], K[1], K[2], G[0],
+              G[1], G[2]);
+    }
+  fclose(f);
+  an_model_free(m);
+}
+
+/* 12. A table with the columns G1, G2, G3 sampled from the wave with stretch
+ *     and shears drives the same motion (to the table's interpolation error,
+ *     falling with its grid); G2 in a table under extensible is refused. */
+static void test_table_strain(void **state) {
+  (void)state;
+  an_config w = wave3d_strain();
+  w.numerics.t_end = 2.0;
+  double ref[3], err2[2];
+  head_at(w, 81, 0.02, 2.0, ref);
+  for (int k = 0; k < 2; k++) {
+    const char *path = "/tmp/test_stretch_table.csv";
+    write_table(&w, path, 41 << k, 101 << k, 2.0);
+    char text[512], err[512];
+    snprintf(text, sizeof text, "body:\n  kinematics: reissner\ngait:\n  type: table\n  file: %s\n"
+             "numerics:\n  t_end: 2.0\n", path);
+    char cpath[] = "/tmp/test_stretch_cfg_XXXXXX";
+    int fd = mkstemp(cpath);
+    FILE *f = fdopen(fd, "w");
+    fputs(text, f);
+    fclose(f);
+    an_config c;
+    if (an_config_load(&c, cpath, 0, NULL, err, sizeof err)) fail_msg("%s", err);
+    assert_int_equal(c.gait.ntg, 3);
+    double r[3];
+    head_at(c, 81, 0.02, 2.0, r);
+    err2[k] = tu_dist3(r, ref);
+    an_config_free(&c);
+    if (k == 1) { /* the same table under extensible: its G2 column is refused */
+      snprintf(text, sizeof text, "body:\n  kinematics: extensible\ngait:\n  type: table\n"
+               "  file: %s\nnumerics:\n  t_end: 2.0\n", path);
+      assert_int_equal(load_text(text, err, sizeof err), -1);
+      print_message("extensible: %s\n", err);
+      assert_non_null(strstr(err, ":5:9: gait.file: column G2 is not zero"));
+    }
+    remove(cpath);
+    remove(path);
+  }
+  print_message("table against the wave: head at 2 s off by %.2e, %.2e m (grid halved)\n",
+                err2[0], err2[1]);
+  assert_true(err2[0] < 1e-4 && err2[1] < err2[0] / 8);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_zero_strain),
@@ -531,6 +592,7 @@ int main(void) {
       cmocka_unit_test(test_orders),        cmocka_unit_test(test_mirror),
       cmocka_unit_test(test_rigid_motion),  cmocka_unit_test(test_refusals),
       cmocka_unit_test(test_force_metrics), cmocka_unit_test(test_example),
+      cmocka_unit_test(test_table_strain),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -129,7 +129,9 @@ typedef struct an_config {
     char file[AN_PATH]; /* AN_GAIT_TABLE: CSV with columns X, t, K1, K2, K3 */
     int periodic;       /* AN_GAIT_TABLE: periodic in t (last time repeats the first) */
     int ntx, ntt;       /* AN_GAIT_TABLE: grid sizes, read from file */
-    double *tab;        /* AN_GAIT_TABLE: X (ntx), t (ntt), K[c][t][X] (3 ntx ntt); owned */
+    int ntg;            /* AN_GAIT_TABLE: 3 when the file has the columns G1, G2, G3, else 0 */
+    double *tab;        /* AN_GAIT_TABLE: X (ntx), t (ntt), K[c][t][X] ((3 + ntg) ntx ntt,
+                         * K1..K3 then G1..G3); owned */
     an_curvature_fn user_fn; /* AN_GAIT_USER */
     an_strain_fn strain_fn;  /* AN_GAIT_USER with Gamma: used instead of user_fn when set */
     void *user_data;

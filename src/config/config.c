@@ -393,8 +393,19 @@ static int kinematics_checks(const an_config *cfg, const node *root, ctx *c) {
                     kname, cfg_wave_parts[k], why,
                     k == 0 ? "spherical" : k == 3 ? "extensible or reissner" : "reissner");
   }
-  if (free[0]) return 0;
   const an_gait_kind ty = cfg->gait.type;
+  if (ty == AN_GAIT_TABLE && cfg->gait.tab && cfg->gait.ntg) { /* the G columns */
+    const long nxt = (long)cfg->gait.ntx * cfg->gait.ntt;
+    const double *G = cfg->gait.tab + cfg->gait.ntx + cfg->gait.ntt + 3 * nxt;
+    for (int k = 3; k < 6; k++)
+      for (long i = 0; !free[k] && i < nxt; i++)
+        if (G[(k - 3) * nxt + i] != 0)
+          return cfg_fail(c, either(cfg_lookup(root, "gait", "file"), knode), "gait.file",
+                          "column %s is not zero, body.kinematics '%s' cannot move %s (%s: "
+                          "held by a reaction); use %s", cfg_wave_parts[k], kname,
+                          cfg_wave_parts[k], why, k == 3 ? "extensible or reissner" : "reissner");
+  }
+  if (free[0]) return 0;
   if (ty != AN_GAIT_WAVE && ty != AN_GAIT_TABLE && ty != AN_GAIT_USER)
     for (int k = 0; k < 2; k++) {
       const double v = k ? cfg->gait.k1_amplitude : cfg->gait.k1_offset;

@@ -155,7 +155,7 @@ int an_config_copy(an_config *dst, const an_config *src) {
   *dst = *src;
   long nx = src->gait.ntx, nt = src->gait.ntt;
   int rc = copy_doubles(&dst->body.table, src->body.table, 3L * src->body.ntable);
-  rc |= copy_doubles(&dst->gait.tab, src->gait.tab, src->gait.tab ? nx + nt + 3 * nx * nt : 0);
+  rc |= copy_doubles(&dst->gait.tab, src->gait.tab, src->gait.tab ? nx + nt + (3 + src->gait.ntg) * nx * nt : 0);
   rc |= copy_doubles(&dst->body.passive, src->body.passive, src->body.npassive);
   rc |= copy_doubles(&dst->output.snapshots, src->output.snapshots, src->output.nsnapshots);
   rc |= copy_doubles(&dst->output.probes, src->output.probes, src->output.nprobes);

@@ -153,6 +153,9 @@ void an_gait_table_eval(const an_model *m, void *ws, double t, double *K, double
                         double *Kdd);
 void an_gait_table_point(const an_model *m, void *ws, int p, double t, double K[3], double Kd[3],
                          double Kdd[3]);
+void an_gait_table_strain(const an_model *m, void *ws, double t, double *G, double *tmp);
+void an_gait_table_strain_point(const an_model *m, void *ws, int p, double t, double G[3],
+                                double Gd[3], double Gdd[3]);
 void an_gait_table_free(an_model *m);
 
 /* Grading of a mesh segment's map xi -> X (makes sqrt end singularities smooth). */

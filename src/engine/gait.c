@@ -252,6 +252,14 @@ void an_gait_point(const an_model *m, an_work *wk, int p, double t, double K[3],
   an_curvature(m, m->X[p], t, K, Kd, Kdd);
 }
 
+/* The mesh point nearest X. */
+static int nearest_point(const an_model *m, double X) {
+  int best = 0;
+  for (int p = 1; p < m->npoint; p++)
+    if (fabs(m->X[p] - X) < fabs(m->X[best] - X)) best = p;
+  return best;
+}
+
 /* K_d, Kdot_d, Kddot_d at one (X, t); a table gait is taken at the nearest
  * mesh point (its interpolant exists only there). */
 void an_curvature(const an_model *m, double X, double t, double K[3], double Kdot[3],
@@ -266,13 +274,7 @@ void an_curvature(const an_model *m, double X, double t, double K[3], double Kdo
       cfg->gait.user_fn(X, t, cfg->gait.user_data, K, Kdot, Kddot);
     }
     return;
-  case AN_GAIT_TABLE: {
-    int best = 0;
-    for (int p = 1; p < m->npoint; p++)
-      if (fabs(m->X[p] - X) < fabs(m->X[best] - X)) best = p;
-    an_gait_table_point(m, NULL, best, t, K, Kdot, Kddot);
-    return;
-  }
+  case AN_GAIT_TABLE: an_gait_table_point(m, NULL, nearest_point(m, X), t, K, Kdot, Kddot); return;
   case AN_GAIT_WAVE:
     for (int c = 0; c < 3; c++) {
       const an_wave *w = &cfg->gait.wave[c];
@@ -293,10 +295,10 @@ void an_curvature(const an_model *m, double X, double t, double K[3], double Kdo
 }
 
 /* G = Gamma_d - E1, Gdot_d, Gddot_d at every point at time t, SoA (G[c P + p],
- * Gdot in components 3-5, Gddot in 6-8): the wave's G1..G3, a user strain law;
- * zero for the laws of section IX and tables. */
+ * Gdot in components 3-5, Gddot in 6-8): the wave's G1..G3, a table's G
+ * columns (wk->tr as scratch), a user strain law; zero for the laws of
+ * section IX. */
 void an_strain_eval(const an_model *m, an_work *wk, double t, double *G) {
-  (void)wk;
   const an_config *cfg = &m->cfg;
   const int P = m->npoint;
   switch (cfg->gait.type) {
@@ -311,6 +313,12 @@ void an_strain_eval(const an_model *m, an_work *wk, double t, double *G) {
                    G + (6 + c) * P + p);
     }
     return;
+  case AN_GAIT_TABLE:
+    if (cfg->gait.ntg) {
+      an_gait_table_strain(m, wk->gws, t, G, wk->tr);
+      return;
+    }
+    break;
   case AN_GAIT_USER:
     if (cfg->gait.strain_fn) {
       for (int p = 0; p < P; p++) {
@@ -329,11 +337,14 @@ void an_strain_eval(const an_model *m, an_work *wk, double t, double *G) {
 /* G, Gdot_d, Gddot_d at mesh point p and time t. */
 void an_strain_point(const an_model *m, an_work *wk, int p, double t, double G[3], double Gd[3],
                      double Gdd[3]) {
-  (void)wk;
+  if (m->cfg.gait.type == AN_GAIT_TABLE && m->cfg.gait.ntg) {
+    an_gait_table_strain_point(m, wk ? wk->gws : NULL, p, t, G, Gd, Gdd);
+    return;
+  }
   an_strain(m, m->X[p], t, G, Gd, Gdd);
 }
 
-/* G = Gamma_d - E1 and its rates at one (X, t). */
+/* G = Gamma_d - E1 and its rates at one (X, t); a table at its nearest mesh point. */
 void an_strain(const an_model *m, double X, double t, double G[3], double Gdot[3],
                double Gddot[3]) {
   const an_config *cfg = &m->cfg;
@@ -352,6 +363,11 @@ void an_strain(const an_model *m, double X, double t, double G[3], double Gdot[3
       wave_time_eval(w, t, &g);
       double a = 2.0 * M_PI * X / w->wavelength + w->phase;
       wave_point(w, &g, envelope(w, X), sin(a), cos(a), G + c, Gdot + c, Gddot + c);
+    }
+    return;
+  case AN_GAIT_TABLE:
+    if (cfg->gait.ntg) {
+      an_gait_table_strain_point(m, NULL, nearest_point(m, X), t, G, Gdot, Gddot);
     }
     return;
   default: return;

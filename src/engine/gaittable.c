@@ -1,5 +1,6 @@
-/* A gait of one's own as a table: K1, K2, K3 sampled on a grid of (X, t) in a
- * CSV file (columns X, t, K1, K2, K3), interpolated at the mesh points in X by
+/* A gait of one's own as a table: K1, K2, K3 (and G1, G2, G3 when given)
+ * sampled on a grid of (X, t) in a CSV file (columns X, t, K1, K2, K3 and
+ * optionally G1, G2, G3), interpolated at the mesh points in X by
  * the local quintic through the 6 nearest grid abscissas (once, at model
  * creation: 6th order up to the ends), then in t by an interpolating quintic
  * B-spline (GSL; not-a-knot ends, periodic by wrapping when asked), so that
@@ -21,8 +22,9 @@
 #include "cfginput.h"
 #include "engine.h"
 
-enum { COL_X, COL_T, COL_K1, COL_K2, COL_K3, NCOL };
-static const char *col_name[NCOL] = {"X", "t", "K1", "K2", "K3"};
+enum { COL_X, COL_T, COL_K1, COL_K2, COL_K3, COL_G1, COL_G2, COL_G3, NCOL };
+static const char *col_name[NCOL] = {"X", "t", "K1", "K2", "K3", "G1", "G2", "G3"};
+#define NCOL_K 5 /* the columns without G1, G2, G3 */
 
 /* Index of v in the sorted array a[0..n-1] (exact match), or -1. */
 static int find_sorted(const double *a, int n, double v) {
@@ -51,8 +53,10 @@ static int distinct(const double *x, int n, double *u) {
   return k;
 }
 
-/* Split the header line into the column order; -1 with a message if not X, t, K1, K2, K3. */
-static int read_header(char *line, const char *path, int *order, char *err, size_t errlen) {
+/* Split the header line into the column order and count (*ncol: 5, or 8 with
+ * G1, G2, G3); -1 with a message if not X, t, K1, K2, K3 [, G1, G2, G3]. */
+static int read_header(char *line, const char *path, int *order, int *ncol, char *err,
+                       size_t errlen) {
   int seen[NCOL] = {0}, n = 0;
   char *save = NULL;
   for (char *tok = strtok_r(line, ",", &save); tok; tok = strtok_r(NULL, ",", &save), n++) {
@@ -63,17 +67,20 @@ static int read_header(char *line, const char *path, int *order, char *err, size
     for (int k = 0; k < NCOL; k++)
       if (!strcmp(tok, col_name[k])) c = k;
     if (c < 0 || seen[c] || n >= NCOL) {
-      snprintf(err, errlen, "%s:1:%d: gait.file: header: %s column '%s' (expected X,t,K1,K2,K3)",
+      snprintf(err, errlen, "%s:1:%d: gait.file: header: %s column '%s' (expected X,t,K1,K2,K3"
+               "[,G1,G2,G3])",
                path, n + 1, c < 0 ? "unknown" : "repeated", tok);
       return -1;
     }
     seen[c] = 1;
     order[n] = c;
   }
-  if (n != NCOL) {
-    snprintf(err, errlen, "%s:1:1: gait.file: header has %d columns, expected X,t,K1,K2,K3", path, n);
+  if ((n != NCOL && n != NCOL_K) || (n == NCOL_K && (seen[COL_G1] || seen[COL_G2] || seen[COL_G3]))) {
+    snprintf(err, errlen, "%s:1:1: gait.file: header has %d columns, expected X,t,K1,K2,K3 "
+             "(and G1,G2,G3 together)", path, n);
     return -1;
   }
+  *ncol = n;
   return 0;
 }
 
@@ -92,7 +99,7 @@ int an_gait_table_load(an_config *cfg, const char *path, char *err, size_t errle
     return -1;
   }
   char line[4096];
-  int order[NCOL], lineno = 0, nrow = 0, cap = 0, rc = -1, header = 0;
+  int order[NCOL], lineno = 0, nrow = 0, cap = 0, rc = -1, header = 0, ncol = NCOL_K;
   double *rows = NULL; /* nrow x NCOL in canonical column order */
   int *rowline = NULL;
   while (fgets(line, sizeof line, f)) {
@@ -106,7 +113,7 @@ int an_gait_table_load(an_config *cfg, const char *path, char *err, size_t errle
     while (*p == ' ' || *p == '\t') p++;
     if (*p == '\n' || *p == '\r' || *p == 0 || *p == '#') continue;
     if (!header) {
-      if (read_header(p, path, order, err, errlen)) goto done;
+      if (read_header(p, path, order, &ncol, err, errlen)) goto done;
       header = 1;
       continue;
     }
@@ -119,11 +126,11 @@ int an_gait_table_load(an_config *cfg, const char *path, char *err, size_t errle
       if (!nr || !nl) { snprintf(err, errlen, "%s: gait.file: out of memory", path); goto done; }
     }
     char *s = p;
-    for (int k = 0; k < NCOL; k++) {
+    for (int k = 0; k < ncol; k++) {
       char *end;
       double v = strtod(s, &end);
       while (*end == ' ' || *end == '\t') end++;
-      int last = k == NCOL - 1;
+      int last = k == ncol - 1;
       if (end == s || !isfinite(v) || (last ? (*end && *end != '\n' && *end != '\r') : *end != ',')) {
         snprintf(err, errlen, "%s:%d:%d: gait.file: column %s: expected a finite number",
                  path, lineno, (int)(s - line) + 1, col_name[order[k]]);
@@ -160,7 +167,8 @@ int an_gait_table_load(an_config *cfg, const char *path, char *err, size_t errle
     free(ux); free(ut);
     goto done;
   }
-  double *tab = calloc((size_t)(nx + nt + 3 * nx * nt), sizeof(double));
+  const int ncomp = ncol - 2; /* K1..K3 [, G1..G3] */
+  double *tab = calloc((size_t)(nx + nt + ncomp * nx * nt), sizeof(double));
   char *filled = calloc((size_t)(nx * nt), 1);
   if (!tab || !filled) { free(tab); free(filled); free(ux); free(ut); snprintf(err, errlen, "out of memory"); goto done; }
   memcpy(tab, ux, sizeof(double) * (size_t)nx);
@@ -177,12 +185,12 @@ int an_gait_table_load(an_config *cfg, const char *path, char *err, size_t errle
       goto done;
     }
     filled[j * nx + i] = 1;
-    for (int c = 0; c < 3; c++) K[((size_t)c * nt + j) * nx + i] = rows[NCOL * r + COL_K1 + c];
+    for (int c = 0; c < ncomp; c++) K[((size_t)c * nt + j) * nx + i] = rows[NCOL * r + COL_K1 + c];
   }
   free(filled);
   if (cfg->gait.periodic) { /* K at the last time must repeat the first */
     double big = 0, dif = 0;
-    for (int c = 0; c < 3; c++)
+    for (int c = 0; c < ncomp; c++)
       for (int i = 0; i < nx; i++) {
         double a = K[((size_t)c * nt) * nx + i], b = K[((size_t)c * nt + nt - 1) * nx + i];
         big = fmax(big, fmax(fabs(a), fabs(b)));
@@ -199,6 +207,7 @@ int an_gait_table_load(an_config *cfg, const char *path, char *err, size_t errle
   cfg->gait.tab = tab;
   cfg->gait.ntx = nx;
   cfg->gait.ntt = nt;
+  cfg->gait.ntg = ncomp - 3;
   rc = 0;
 done:
   free(rows);
@@ -214,7 +223,7 @@ done:
 struct an_gait_table {
   int k, nbreak, ncoef;
   double *brk;    /* nbreak breakpoints */
-  double *coef;   /* (3 npoint) x ncoef */
+  double *coef;   /* ((3 + ntg) npoint) x ncoef: K at 3 p + c, then G at 3 (npoint + p) + c */
   double t0, t1;  /* the table's span */
   int periodic;
 };
@@ -307,7 +316,8 @@ done:
 /* Build the interpolant at the mesh points: in X once, then B-splines in t. */
 int an_gait_table_build(an_model *m, char *err, size_t errlen) {
   const an_config *c = &m->cfg;
-  int nx = c->gait.ntx, nt = c->gait.ntt, P = m->npoint, nsp = 3 * P;
+  int nx = c->gait.ntx, nt = c->gait.ntt, P = m->npoint, ncomp = 3 + c->gait.ntg;
+  int nsp = ncomp * P;
   const double *X = c->gait.tab, *T = X + nx, *K = T + nt;
   struct an_gait_table *g = calloc(1, sizeof *g);
   m->priv->gtab = g;
@@ -332,12 +342,13 @@ int an_gait_table_build(an_model *m, char *err, size_t errlen) {
   for (int p = 0; p < P; p++) { /* K_c(X_p, t_j): the quintic through the 6 nearest X */
     double x = fmin(fmax(m->X[p], X[0]), X[nx - 1]), w[6];
     int i0 = lagrange6(X, nx, x, w), np = nx < 6 ? nx : 6;
-    for (int cc = 0; cc < 3; cc++)
+    for (int cc = 0; cc < ncomp; cc++)
       for (int q = 0; q < ns; q++) {
         const double *row = K + ((size_t)cc * nt + src[q]) * nx;
         double v = 0;
         for (int a = 0; a < np; a++) v += w[a] * row[i0 + a];
-        y[((size_t)p * 3 + cc) * ns + q] = v;
+        size_t sp = (size_t)(cc < 3 ? 0 : 3 * P) + 3 * (size_t)p + cc % 3;
+        y[sp * ns + q] = v;
       }
   }
   int rc = interpolate(g, s, ns, y, nsp);
@@ -408,6 +419,24 @@ void an_gait_table_point(const an_model *m, void *ws, int p, double t, double K[
                          double Kdd[3]) {
   void *own = ws ? NULL : an_gait_table_ws(m);
   table_eval(m, ws ? ws : own, 3 * p, 3, t, K, Kd, Kdd);
+  an_gait_table_ws_free(own);
+}
+
+/* G, G-dot, G-ddot at every point at time t, SoA into G (9 x npoint, as
+ * an_strain_eval), through the scratch tmp (9 npoint). */
+void an_gait_table_strain(const an_model *m, void *ws, double t, double *G, double *tmp) {
+  const int P = m->npoint;
+  table_eval(m, ws, 3 * P, 3 * P, t, tmp, tmp + 3 * P, tmp + 6 * P);
+  for (int d = 0; d < 3; d++)
+    for (int p = 0; p < P; p++)
+      for (int c = 0; c < 3; c++) G[(3 * d + c) * P + p] = tmp[d * 3 * P + 3 * p + c];
+}
+
+/* G, G-dot, G-ddot at point p only (ws NULL: a temporary workspace). */
+void an_gait_table_strain_point(const an_model *m, void *ws, int p, double t, double G[3],
+                                double Gd[3], double Gdd[3]) {
+  void *own = ws ? NULL : an_gait_table_ws(m);
+  table_eval(m, ws ? ws : own, 3 * (m->npoint + p), 3, t, G, Gd, Gdd);
   an_gait_table_ws_free(own);
 }
 
