@@ -583,6 +583,53 @@ static void test_table_strain(void **state) {
   assert_true(err2[0] < 1e-4 && err2[1] < err2[0] / 8);
 }
 
+/* A user strain law: the wave model of *user evaluated at (X, t). */
+static void user_strain(double X, double t, void *user, double K[3], double Kd[3], double Kdd[3],
+                        double G[3], double Gd[3], double Gdd[3]) {
+  const an_model *m = user;
+  an_curvature(m, X, t, K, Kd, Kdd);
+  an_strain(m, X, t, G, Gd, Gdd);
+}
+
+/* 13. The C API's strain callback (gait.strain_fn, with K and G) drives the
+ *     same motion as the wave it evaluates, to 1e-13. */
+static void test_user_strain(void **state) {
+  (void)state;
+  an_config w = wave3d_strain();
+  an_model *mw = tu_model(&w);
+  an_config u = wave3d_strain();
+  u.gait.type = AN_GAIT_USER;
+  u.gait.strain_fn = user_strain;
+  u.gait.user_data = mw;
+  double e = run_diff(&w, &u);
+  print_message("strain callback against the wave: %.2e\n", e);
+  assert_true(e <= 1e-13);
+  an_model_free(mw);
+}
+
+/* 14. Every wave component scheduled (K1..K3 and G1..G3: 6 x 8 time
+ *     breakpoints): all are kept and the steps land on them (the table of
+ *     breakpoints held 16 before, which three scheduled components overran). */
+static void test_breakpoints(void **state) {
+  (void)state;
+  an_config c = wave3d_strain();
+  for (int k = 0; k < 6; k++) {
+    an_wave *w = &c.gait.wave[k];
+    w->schedule_value = 0.01 * (k + 1);
+    for (int j = 0; j < 6; j++) w->schedule[j] = 0.5 + 0.25 * j + 0.01 * k;
+    w->t_start = 0.013 * k;
+    w->t_ramp = 1.0 + 0.011 * k;
+  }
+  an_model *m = tu_model(&c);
+  assert_int_equal(m->priv->nbreak, 48);
+  an_data *d = an_data_create(m);
+  assert_int_equal(an_advance(m, d, 2.0), AN_OK);
+  assert_int_equal(an_fields(m, d), AN_OK);
+  assert_true(d->closure_force <= 1e-6 && d->closure_torque <= 1e-6);
+  an_data_free(d);
+  an_model_free(m);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_zero_strain),
@@ -592,7 +639,8 @@ int main(void) {
       cmocka_unit_test(test_orders),        cmocka_unit_test(test_mirror),
       cmocka_unit_test(test_rigid_motion),  cmocka_unit_test(test_refusals),
       cmocka_unit_test(test_force_metrics), cmocka_unit_test(test_example),
-      cmocka_unit_test(test_table_strain),
+      cmocka_unit_test(test_table_strain),  cmocka_unit_test(test_user_strain),
+      cmocka_unit_test(test_breakpoints),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
