@@ -49,7 +49,7 @@ void an_config_default(an_config *cfg) {
   cfg->gait.t_start = 0.0;
   cfg->gait.t_ramp = 1.0;
   an_config_gait_defaults(cfg);
-  for (int c = 0; c < 3; c++) { /* the wave: zero until given */
+  for (int c = 0; c < 6; c++) { /* the wave: zero until given (K1..K3, G1..G3) */
     an_wave *w = &cfg->gait.wave[c];
     w->wavelength = w->period = 1.0;
     w->t_ramp = 1.0;
@@ -155,7 +155,7 @@ int an_config_copy(an_config *dst, const an_config *src) {
   *dst = *src;
   long nx = src->gait.ntx, nt = src->gait.ntt;
   int rc = copy_doubles(&dst->body.table, src->body.table, 3L * src->body.ntable);
-  rc |= copy_doubles(&dst->gait.tab, src->gait.tab, src->gait.tab ? nx + nt + 3 * nx * nt : 0);
+  rc |= copy_doubles(&dst->gait.tab, src->gait.tab, src->gait.tab ? nx + nt + (3 + src->gait.ntg) * nx * nt : 0);
   rc |= copy_doubles(&dst->body.passive, src->body.passive, src->body.npassive);
   rc |= copy_doubles(&dst->output.snapshots, src->output.snapshots, src->output.nsnapshots);
   rc |= copy_doubles(&dst->output.probes, src->output.probes, src->output.nprobes);
