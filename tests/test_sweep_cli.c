@@ -167,7 +167,19 @@ static void test_parallel_same_table(void **state) {
                "--quiet", NULL}, 10};
     setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
     setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+    /* under make sanitize: OpenMPI's own allocations (its MCA components,
+     * dlopen'ed and closed) are not freed at exit and would read as our leaks;
+     * the address and UB checks stay on, and the sweep's own memory is
+     * leak-checked by the threaded runs above */
+    const char *env = getenv("ASAN_OPTIONS");
+    char asan_mpi[512], saved[512], *asan = env ? saved : NULL; /* a copy: setenv frees env */
+    if (asan) {
+      snprintf(saved, sizeof saved, "%s", env);
+      snprintf(asan_mpi, sizeof asan_mpi, "%s:detect_leaks=0", saved);
+      setenv("ASAN_OPTIONS", asan_mpi, 1);
+    }
     result r = run_args(f, &x);
+    if (asan) setenv("ASAN_OPTIONS", asan, 1);
     if (r.status) fail_msg("mpirun: exit %d: %s", r.status, r.err);
     result_free(&r);
     char *c = table(o3);
