@@ -172,7 +172,7 @@ static void test_parallel_same_table(void **state) {
      * the address and UB checks stay on, and the sweep's own memory is
      * leak-checked by the threaded runs above */
     const char *env = getenv("ASAN_OPTIONS");
-    char asan_mpi[512], saved[512], *asan = env ? saved : NULL; /* a copy: setenv frees env */
+    char asan_mpi[600], saved[512], *asan = env ? saved : NULL; /* a copy: setenv frees env */
     if (asan) {
       snprintf(saved, sizeof saved, "%s", env);
       snprintf(asan_mpi, sizeof asan_mpi, "%s:detect_leaks=0", saved);
