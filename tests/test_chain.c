@@ -18,6 +18,7 @@ static int run_files(const an_config *cfg, const char *dir, char *err, size_t n)
 }
 
 #include "anguilla_chain.h"
+#include "chainutil.h"
 
 static const char *joint_name[3] = {"spherical", "universal", "revolute"};
 
@@ -42,24 +43,6 @@ static an_config vacuum_3d(void) {
   memcpy(c.initial.velocity, v, sizeof v);
   memcpy(c.initial.angular_velocity, w, sizeof w);
   return c;
-}
-
-/* Largest relative drift of P and H over [0, T] at step dt (prescribed joints). */
-static void chain_drift(const an_chain *ch, double dt, double T, double *dP, double *dH) {
-  an_chain_data *cd = an_chain_data_create(ch);
-  an_chain_reset(ch, cd);
-  double P0[3], H0[3], P[3], H[3];
-  an_chain_momentum(ch, cd, P0, H0);
-  *dP = *dH = 0;
-  int ns = (int)lround(T / dt);
-  for (int k = 1; k <= ns; k++) {
-    assert_int_equal(an_chain_step(ch, cd, dt), AN_OK);
-    an_chain_momentum(ch, cd, P, H);
-    double a = tu_dist3(P, P0) / tu_norm3(P0), b = tu_dist3(H, H0) / tu_norm3(H0);
-    if (a > *dP) *dP = a;
-    if (b > *dH) *dH = b;
-  }
-  an_chain_data_free(cd);
 }
 
 /* 1. Without fluid, the free-floating chain with its joints on a 3-D gait
@@ -96,21 +79,7 @@ static void table_torque(const an_chain *ch, double t, const double *q, const do
                          void *user, double *tau) {
   (void)ch; (void)q; (void)nu;
   const torque_table *tt = user;
-  double x = t / tt->dt;
-  int i0 = (int)floor(x + 1e-9) - 1;
-  if (i0 < 0) i0 = 0;
-  if (i0 > tt->nt - 4) i0 = tt->nt - 4;
-  double s = x - i0, w[4];
-  for (int a = 0; a < 4; a++) {
-    w[a] = 1;
-    for (int b = 0; b < 4; b++)
-      if (b != a) w[a] *= (s - b) / (a - b);
-  }
-  for (int k = 0; k < tt->stride; k++) {
-    double v = 0;
-    for (int a = 0; a < 4; a++) v += w[a] * tt->tau[(size_t)(i0 + a) * tt->stride + k];
-    tau[k] = v;
-  }
+  tu_table_cubic(tt->tau, tt->nt, tt->stride, tt->dt, t, tau);
 }
 
 /* 2a. At states along a swim in water, the torques of inverse dynamics fed to

@@ -11,24 +11,14 @@
 
 #include "engine.h" /* the shape's points, for the kinetic energy */
 
-/* Wave component w = h_o (a sin(2 pi (X / lambda - t / T) + phase) + offset). */
-static void wave(an_wave *w, double a, double lambda, double T, double phase, double offset) {
-  w->nenv = 1;
-  w->env[0] = a;
-  w->wavelength = lambda;
-  w->period = T;
-  w->phase = phase;
-  w->offset = offset;
-}
-
 /* A 3-D wave gait with twist and both bendings (K1, K2, K3), no strain given. */
 static an_config wave3d(void) {
   an_config c;
   an_config_default(&c);
   c.gait.type = AN_GAIT_WAVE;
-  wave(&c.gait.wave[0], 0.4, 1.0, 1.0, 0.3, 0.1);
-  wave(&c.gait.wave[1], 0.5, 1.2, 1.0, 0.0, 0.2);
-  wave(&c.gait.wave[2], 2.0, 1.0, 1.0, 0.0, 0.5);
+  tu_wave(&c.gait.wave[0], 0.4, 1.0, 1.0, 0.3, 0.1);
+  tu_wave(&c.gait.wave[1], 0.5, 1.2, 1.0, 0.0, 0.2);
+  tu_wave(&c.gait.wave[2], 2.0, 1.0, 1.0, 0.0, 0.5);
   return c;
 }
 
@@ -36,9 +26,9 @@ static an_config wave3d(void) {
 static an_config wave3d_strain(void) {
   an_config c = wave3d();
   c.body.kinematics = AN_KIN_REISSNER;
-  wave(&c.gait.wave[3], 0.08, 1.0, 1.0, 0.0, 0.05);
-  wave(&c.gait.wave[4], 0.05, 0.8, 1.0, 0.7, 0.0);
-  wave(&c.gait.wave[5], 0.04, 1.0, 1.0, -0.4, 0.02);
+  tu_wave(&c.gait.wave[3], 0.08, 1.0, 1.0, 0.0, 0.05);
+  tu_wave(&c.gait.wave[4], 0.05, 0.8, 1.0, 0.7, 0.0);
+  tu_wave(&c.gait.wave[5], 0.04, 1.0, 1.0, -0.4, 0.02);
   return c;
 }
 
@@ -87,7 +77,7 @@ static void test_zero_strain(void **state) {
     if (kin == AN_KIN_UNIVERSAL) ref.gait.wave[0].env[0] = ref.gait.wave[0].offset = 0;
     if (kin == AN_KIN_UNIVERSAL) c.gait.wave[0] = ref.gait.wave[0];
     c.body.kinematics = (an_kinematics_kind)kin;
-    for (int k = 3; k < 6; k++) wave(&c.gait.wave[k], 0.0, 0.7, 0.9, 0.1, 0.0);
+    for (int k = 3; k < 6; k++) tu_wave(&c.gait.wave[k], 0.0, 0.7, 0.9, 0.1, 0.0);
     double e = run_diff(&ref, &c);
     print_message("kinematics %d, G = 0: largest difference %.2e\n", kin, e);
     assert_true(e <= 1e-14);
@@ -106,7 +96,7 @@ static void test_uniform_stretch(void **state) {
   c.gait.type = AN_GAIT_WAVE;
   c.body.kinematics = AN_KIN_EXTENSIBLE;
   const double eps = 0.1;
-  wave(&c.gait.wave[3], 0.0, 1.0, 1.0, 0.0, eps); /* G1 = eps h_o(t), ramp over [0, 1] */
+  tu_wave(&c.gait.wave[3], 0.0, 1.0, 1.0, 0.0, eps); /* G1 = eps h_o(t), ramp over [0, 1] */
   c.numerics.dt = 0.005;
   an_model *m = tu_model(&c);
   an_data *d = an_data_create(m);
@@ -253,8 +243,8 @@ static void test_work_energy(void **state) {
 static an_config gait_of(an_kinematics_kind kin) {
   an_config c = kin == AN_KIN_REISSNER ? wave3d_strain() : wave3d();
   c.body.kinematics = kin;
-  if (kin == AN_KIN_UNIVERSAL) wave(&c.gait.wave[0], 0.0, 1.0, 1.0, 0.0, 0.0);
-  if (kin == AN_KIN_EXTENSIBLE) wave(&c.gait.wave[3], 0.08, 1.0, 1.0, 0.0, 0.05);
+  if (kin == AN_KIN_UNIVERSAL) tu_wave(&c.gait.wave[0], 0.0, 1.0, 1.0, 0.0, 0.0);
+  if (kin == AN_KIN_EXTENSIBLE) tu_wave(&c.gait.wave[3], 0.08, 1.0, 1.0, 0.0, 0.05);
   return c;
 }
 
@@ -342,9 +332,9 @@ static void test_mirror(void **state) {
   an_config_default(&c);
   c.gait.type = AN_GAIT_WAVE;
   c.body.kinematics = AN_KIN_REISSNER;
-  wave(&c.gait.wave[2], 2.0, 1.0, 1.0, 0.0, 0.3);
-  wave(&c.gait.wave[3], 0.08, 1.0, 1.0, 0.5, 0.02);
-  wave(&c.gait.wave[4], 0.05, 0.8, 1.0, 0.2, 0.01);
+  tu_wave(&c.gait.wave[2], 2.0, 1.0, 1.0, 0.0, 0.3);
+  tu_wave(&c.gait.wave[3], 0.08, 1.0, 1.0, 0.5, 0.02);
+  tu_wave(&c.gait.wave[4], 0.05, 0.8, 1.0, 0.2, 0.01);
   an_model *m1 = tu_model(&c);
   c.gait.wave[2].env[0] = -2.0, c.gait.wave[2].offset = -0.3;
   c.gait.wave[4].env[0] = -0.05, c.gait.wave[4].offset = -0.01;
@@ -410,17 +400,7 @@ static void test_rigid_motion(void **state) {
 
 /* Load YAML text through a temporary file: 0, or -1 with the message in err. */
 static int load_text(const char *text, char *err, size_t n) {
-  char path[] = "/tmp/test_stretch_XXXXXX";
-  int fd = mkstemp(path);
-  assert_true(fd >= 0);
-  FILE *f = fdopen(fd, "w");
-  fputs(text, f);
-  fclose(f);
-  an_config c;
-  int rc = an_config_load(&c, path, 0, NULL, err, n);
-  if (rc == 0) an_config_free(&c);
-  remove(path);
-  return rc;
+  return tu_load_text(text, "/tmp/test_stretch_XXXXXX", err, n);
 }
 
 /* 9. The loader refuses a component the platform cannot move, naming the key

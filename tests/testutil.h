@@ -62,4 +62,53 @@ static inline void tu_cylinder(an_config *c, double R, double L, double table[6]
   c->body.length = L;
 }
 
+/* Wave component w = h_o (a sin(2 pi (X / lambda - t / T) + phase) + offset). */
+static inline void tu_wave(an_wave *w, double a, double lambda, double T, double phase,
+                           double offset) {
+  w->nenv = 1;
+  w->env[0] = a;
+  w->wavelength = lambda;
+  w->period = T;
+  w->phase = phase;
+  w->offset = offset;
+}
+
+/* Load YAML text through a temporary file (prefix: its name, ending in
+ * XXXXXX): 0, or -1 with the message in err. */
+static inline int tu_load_text(const char *text, const char *prefix, char *err, size_t n) {
+  char path[256];
+  snprintf(path, sizeof path, "%s", prefix);
+  int fd = mkstemp(path);
+  assert_true(fd >= 0);
+  FILE *f = fdopen(fd, "w");
+  fputs(text, f);
+  fclose(f);
+  an_config c;
+  int rc = an_config_load(&c, path, 0, NULL, err, n);
+  if (rc == 0) an_config_free(&c);
+  remove(path);
+  return rc;
+}
+
+/* Cubic Lagrange interpolation in t of a table sampled every dt (nt samples
+ * of stride doubles each, x) at t into y: the 4 nearest samples. */
+static inline void tu_table_cubic(const double *x, int nt, int stride, double dt, double t,
+                                  double *y) {
+  double u = t / dt;
+  int i0 = (int)floor(u + 1e-9) - 1;
+  if (i0 < 0) i0 = 0;
+  if (i0 > nt - 4) i0 = nt - 4;
+  double s = u - i0, w[4];
+  for (int a = 0; a < 4; a++) {
+    w[a] = 1;
+    for (int b = 0; b < 4; b++)
+      if (b != a) w[a] *= (s - b) / (a - b);
+  }
+  for (int k = 0; k < stride; k++) {
+    double v = 0;
+    for (int a = 0; a < 4; a++) v += w[a] * x[(size_t)(i0 + a) * stride + k];
+    y[k] = v;
+  }
+}
+
 #endif

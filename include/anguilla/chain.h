@@ -26,7 +26,8 @@ typedef struct an_chain {
   an_model *m;       /* owned: the continuous model (profile, fluid, gait), fine mesh */
   int n;             /* joints; n + 1 bodies */
   an_joint_kind joint;
-  int nd;            /* dof per joint: 3, 2, 1 */
+  int nd;            /* rotation dof per joint: 3, 2, 1 (3 for extensible, reissner) */
+  int np;            /* prismatic dof per joint: 0, 1 (extensible), 3 (reissner) */
   int substeps;      /* Magnus steps per joint interval of the gait conversion */
   double L;
   double *X;         /* n + 2 abscissas */
@@ -34,6 +35,8 @@ typedef struct an_chain {
   double *mass;      /* n + 1 */
   double *prop;      /* (n + 1) x AN_CH_NPROP: the integrals of the profile per body */
   double *Mi;        /* (n + 1) x 36: body + added-mass inertia about the origin, body frame */
+  double *Ma;        /* (n + 1) x 36: the slices' added mass alone (no nose), scaled by the
+                      * stretch 1 + G1 of prismatic joints (docs D1) */
   double *gs, *gw;   /* (n + 1) x NG: Gauss abscissas from the origin and weights */
   double *gC;        /* (n + 1) x NG x 4: C_ld1, C_ld2, C_ld3, C_ad1 at the Gauss points */
   double total_mass;
@@ -44,6 +47,11 @@ typedef struct an_chain {
  * n x 3), into tau (n x 3, the first nd of each used). */
 typedef void (*an_chain_torque_fn)(const an_chain *ch, double t, const double *q,
                                    const double *nu, void *user, double *tau);
+
+/* Prismatic forces for direct dynamics at time t and prismatic state (s, sd:
+ * n x 3), into f (n x 3, the first np of each used). */
+typedef void (*an_chain_force_fn)(const an_chain *ch, double t, const double *s,
+                                  const double *sd, void *user, double *f);
 
 /* Passive joints: tau = -stiffness theta - damping nu (theta: the rotation
  * vector of a spherical joint, the angles of the others). */
@@ -93,6 +101,13 @@ typedef struct an_chain_data {
   double *nj;   /* n x 3 force at joint j in the joint frame */
   /* body kinematics after an evaluation: earth frame R, r; body-frame v, w, A */
   double *R, *r, *v, *w, *A;
+  /* prismatic dofs (body.joint extensible: s1; reissner: s1..s3; docs D2): the
+   * joint's offset is (s + Q s) / 2 in the parent frame, half before the
+   * ball, half after it; n x 3 each */
+  double *s, *sd, *sdd; /* coordinates [m], velocities, accelerations */
+  double *f;            /* prismatic forces [N] (inverse: computed; direct: applied) */
+  an_chain_force_fn force_fn; /* direct dynamics: the prismatic forces (NULL: 0) */
+  void *force_user;
   an_status status;
   int nstep;
   void *work;
@@ -110,11 +125,14 @@ void an_chain_reset(const an_chain *ch, an_chain_data *cd);
 /* Joint positions, velocities, accelerations of the gait at t (n x 4, n x 3, n x 3). */
 void an_chain_gait_joints(const an_chain *ch, an_chain_data *cd, double t, double *q,
                           double *nu, double *nud);
+/* Prismatic coordinates, velocities, accelerations of the gait at t (n x 3
+ * each): the strain G integrated between the bodies' middles (docs D2). */
+void an_chain_gait_prismatic(const an_chain *ch, double t, double *s, double *sd, double *sdd);
 /* Inverse dynamics at the current head state and cd->q, nu, nud: head
  * acceleration and joint torques (composite inertias). */
 an_status an_chain_inverse(const an_chain *ch, an_chain_data *cd);
-/* Direct dynamics at the current state and torques tau (n x 3): head and
- * joint accelerations (articulated bodies). */
+/* Direct dynamics at the current state, torques tau (n x 3) and prismatic
+ * forces cd->f: head and joint accelerations (articulated bodies). */
 an_status an_chain_direct(const an_chain *ch, an_chain_data *cd, const double *tau);
 /* One RK4 step of size dt in cd->mode; after it the state's accelerations,
  * torques and wrenches are those of the new state. */

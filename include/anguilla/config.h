@@ -43,7 +43,9 @@ typedef enum { AN_CONTINUOUS = 0, AN_DISCRETE = 1 } an_discretization;
 typedef enum {
   AN_JOINT_SPHERICAL = 0, /* 3 dof: the joint quaternion, relative angular velocity (child frame) */
   AN_JOINT_UNIVERSAL = 1, /* 2 dof: yaw about the parent's t3 then pitch about the child's t2 */
-  AN_JOINT_REVOLUTE = 2   /* 1 dof: yaw about t3 (planar) */
+  AN_JOINT_REVOLUTE = 2,  /* 1 dof: yaw about t3 (planar) */
+  AN_JOINT_EXTENSIBLE = 3, /* 4 dof: spherical plus a prismatic stretch along t1 */
+  AN_JOINT_REISSNER = 4   /* 6 dof: spherical plus three prismatic (Gough-Stewart, lumped) */
 } an_joint_kind;
 /* body.control of a discrete body: joints on the gait, or the PD law tracking it */
 typedef enum { AN_CONTROL_GAIT = 0, AN_CONTROL_PD = 1 } an_control_kind;

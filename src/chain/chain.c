@@ -106,6 +106,10 @@ static void chain_properties(an_chain *ch) {
     ch->mass[j] = pr[P_M];
     ch->total_mass += pr[P_M];
     body_inertia(pr, j == 0 ? m->Cm_head : 0.0, ch->Mi + 36 * j);
+    double pa[P_N]; /* the slices' added mass alone */
+    memcpy(pa, pr, sizeof pa);
+    pa[P_M] = pa[P_S] = pa[P_SS] = pa[P_J1] = pa[P_J2] = pa[P_J3] = 0;
+    body_inertia(pa, 0.0, ch->Ma + 36 * j);
     for (int g = 0; g < NG; g++) {
       double s = 0.5 * (b - a) * (1 + gx[g]), X = a + s;
       ch->gs[NG * j + g] = s;
@@ -146,7 +150,8 @@ an_chain *an_chain_create(const an_config *cfg, char *err, size_t errlen) {
   ch->m = m;
   ch->n = n;
   ch->joint = joint;
-  ch->nd = joint == AN_JOINT_SPHERICAL ? 3 : joint == AN_JOINT_UNIVERSAL ? 2 : 1;
+  ch->nd = joint == AN_JOINT_UNIVERSAL ? 2 : joint == AN_JOINT_REVOLUTE ? 1 : 3;
+  ch->np = joint == AN_JOINT_EXTENSIBLE ? 1 : joint == AN_JOINT_REISSNER ? 3 : 0;
   ch->substeps = 4;
   ch->stiffness = cfg->body.stiffness;
   ch->damping = cfg->body.damping;
@@ -165,7 +170,7 @@ void an_chain_free(an_chain *ch) {
 
 /* Allocate the chain's state and workspace (once). */
 an_chain_data *an_chain_data_create(const an_chain *ch) {
-  const size_t n1 = (size_t)ch->n + 1, ny = 13 + 7 * (size_t)ch->n;
+  const size_t n1 = (size_t)ch->n + 1, ny = chain_ny(ch);
   an_chain_data *cd = calloc(1, sizeof *cd);
   chain_work *wk = calloc(1, sizeof *wk);
   int ok = cd && wk;
@@ -201,7 +206,7 @@ int an_chain_arrays_ok(const an_chain *ch) {
 
 /* 1 when every array of the chain's data object lies in its block, in the list's order. */
 int an_chain_data_arrays_ok(const an_chain *ch, const an_chain_data *cd) {
-  const size_t n1 = (size_t)ch->n + 1, ny = 13 + 7 * (size_t)ch->n;
+  const size_t n1 = (size_t)ch->n + 1, ny = chain_ny(ch);
   const chain_work *wk = cd->work;
   int ok;
   AN_ARRAYS_CHECK(CHAIN_DATA_BLOCK, cd->q, ok);
@@ -307,7 +312,38 @@ void an_chain_gait_joints(const an_chain *ch, an_chain_data *cd, double t, doubl
   for (int j = 1; j <= ch->n; j++) {
     double Q[9], w[3], wd[3];
     an_chain_gait_rotation(ch->m, t, body_mid(ch, j - 1), body_mid(ch, j), ch->substeps, Q, w, wd);
-    gait_joint(ch->joint, Q, w, wd, q + 4 * j, nu + 3 * j, nud + 3 * j);
+    gait_joint(joint_rot(ch), Q, w, wd, q + 4 * j, nu + 3 * j, nud + 3 * j);
+  }
+}
+
+/* The integral of the strain law G over [a, b] at t with its first two time
+ * derivatives (section frame): 3-point Gauss on ns equal pieces. */
+void an_chain_gait_strain(const an_model *m, double t, double a, double b, int ns, double G[3],
+                          double Gd[3], double Gdd[3]) {
+  static const double gx[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
+  static const double gw[3] = {0.5555555555555556, 0.8888888888888888, 0.5555555555555556};
+  double h = (b - a) / ns;
+  for (int k = 0; k < 3; k++) G[k] = Gd[k] = Gdd[k] = 0;
+  for (int s = 0; s < ns; s++)
+    for (int g = 0; g < 3; g++) {
+      double X = a + h * (s + 0.5 * (1 + gx[g])), w = 0.5 * h * gw[g], x[3], xd[3], xdd[3];
+      an_strain(m, X, t, x, xd, xdd);
+      for (int k = 0; k < 3; k++) {
+        G[k] += w * x[k];
+        Gd[k] += w * xd[k];
+        Gdd[k] += w * xdd[k];
+      }
+    }
+}
+
+/* Prismatic coordinates of the gait at t (docs D2): joint j's s the integral
+ * of G from the middle of body j-1 to that of body j, the stretch only (s1)
+ * for extensible joints. */
+void an_chain_gait_prismatic(const an_chain *ch, double t, double *s, double *sd, double *sdd) {
+  for (int j = 1; j <= ch->n; j++) {
+    double *x = s + 3 * j, *xd = sd + 3 * j, *xdd = sdd + 3 * j;
+    an_chain_gait_strain(ch->m, t, body_mid(ch, j - 1), body_mid(ch, j), ch->substeps, x, xd, xdd);
+    if (ch->np == 1) x[1] = x[2] = xd[1] = xd[2] = xdd[1] = xdd[2] = 0;
   }
 }
 

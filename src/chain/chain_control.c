@@ -15,7 +15,7 @@ static void passive_joint(const an_chain *ch, int j, const double *q, const doub
                           double *tau) {
   const double *qj = q + 4 * j;
   double th[3] = {qj[0], qj[1], 0};
-  if (ch->joint == AN_JOINT_SPHERICAL) quat_rotvec(qj, th);
+  if (joint_rot(ch) == AN_JOINT_SPHERICAL) quat_rotvec(qj, th);
   for (int a = 0; a < 3; a++)
     tau[3 * j + a] = a < ch->nd ? -ch->stiffness * th[a] - ch->damping * nu[3 * j + a] : 0;
 }
@@ -80,7 +80,7 @@ void an_chain_torque_pd(const an_chain *ch, double t, const double *q, const dou
       vd[a] = g->nu[3 * j + a];
       if (pd->feedforward) ff[a] = g->tau[3 * j + a];
     }
-    if (ch->joint == AN_JOINT_SPHERICAL) { /* q_e = q^-1 q_d, error in the actual child frame */
+    if (joint_rot(ch) == AN_JOINT_SPHERICAL) { /* q_e = q^-1 q_d, error in the actual child frame */
       const double qi[4] = {qa[0], -qa[1], -qa[2], -qa[3]};
       double qe[4], Re[9], x[3];
       an_quat_mul(qi, qd, qe);

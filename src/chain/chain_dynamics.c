@@ -6,11 +6,12 @@
 /* --------------------------------------- D3, D4: velocities and body wrench */
 
 /* Bias wrench of body j less its drag (body frame, about the origin):
- * b = [w x (w x c) + Ds g; w x (I_O w) + e1 x (Dss g)] - F_drag, g = w x (w x e1). */
+ * b = [w x (w x c) + Ds g; w x (I_O w) + e1 x (Dss g)] - F_drag, g = w x (w x e1),
+ * the slices' terms (Ds, Dss, drag) times the stretch factor st (1 without
+ * prismatic joints). */
 static void body_bias(const an_chain *ch, int j, const double R[9], const double v[3],
-                      const double w[3], double *b) {
+                      const double w[3], double st, double *b) {
   const double *pr = ch->prop + P_N * j;
-  const double *Mi = ch->Mi + 36 * j;
   double c[3] = {pr[P_S], 0, 0}, wc[3], wwc[3], Iw[3], wIw[3];
   an_cross(w, c, wc);
   an_cross(w, wc, wwc);
@@ -21,19 +22,18 @@ static void body_bias(const an_chain *ch, int j, const double R[9], const double
   /* g = w x (w x e1) = (-(w1^2 + w2^2), w0 w1, w0 w2) */
   double g[3] = {-(w[1] * w[1] + w[2] * w[2]), w[0] * w[1], w[0] * w[2]};
   b[0] = wwc[0];
-  b[1] = wwc[1] + pr[P_S2] * g[1];
-  b[2] = wwc[2] + pr[P_S3] * g[2];
+  b[1] = wwc[1] + st * pr[P_S2] * g[1];
+  b[2] = wwc[2] + st * pr[P_S3] * g[2];
   b[3] = wIw[0];
-  b[4] = wIw[1] - pr[P_SS3] * g[2]; /* e1 x (0, SS2 g1, SS3 g2) = (0, -SS3 g2, SS2 g1) */
-  b[5] = wIw[2] + pr[P_SS2] * g[1];
-  (void)Mi;
+  b[4] = wIw[1] - st * pr[P_SS3] * g[2]; /* e1 x (0, SS2 g1, SS3 g2) = (0, -SS3 g2, SS2 g1) */
+  b[5] = wIw[2] + st * pr[P_SS2] * g[1];
   if (!ch->m->fluid_on) return;
   /* the slices' drag (eq. 14) at the Gauss points, velocity relative to the water */
   double U[3], vr[3];
   an_mulvT(R, ch->m->cfg.fluid.current, U);
   for (int k = 0; k < 3; k++) vr[k] = v[k] - U[k];
   for (int gq = 0; gq < NG; gq++) {
-    double s = ch->gs[NG * j + gq], wt = ch->gw[NG * j + gq];
+    double s = ch->gs[NG * j + gq], wt = st * ch->gw[NG * j + gq];
     const double *C = ch->gC + 4 * (NG * j + gq);
     double V[3] = {vr[0], vr[1] + w[2] * s, vr[2] - w[1] * s}, fd[3], cd1;
     an_drag_density(C, C[3], V, w[0], fd, &cd1);
@@ -47,27 +47,86 @@ static void body_bias(const an_chain *ch, int j, const double R[9], const double
   if (j == 0) b[0] -= an_fluid_head_drag(ch->m, vr[0]); /* the nose, eq. 16 */
 }
 
+/* The prismatic part of joint j (docs D2): offset p = (s + Q s) / 2 (parent
+ * frame, added to D), relative velocity vr = (Q^T sd + sd) / 2 + wr x s / 2 and
+ * acceleration ar = wr x sd + (wd x s + wr x (wr x s)) / 2 [+ (Q^T sdd + sdd) / 2
+ * when sdd] of the child's origin (child frame), and the linear rows of the
+ * motion subspace: -hat(s) S / 2 under the rotation dofs, (Q^T e_a + e_a) / 2
+ * under the prismatic ones. */
+static void joint_prismatic(int nd, int np, const double Q[9], double *S, const double *s,
+                            const double *sd, const double *sdd, const double wr[3],
+                            const double wd[3], double p[3], double vr[3], double ar[3]) {
+  double x[3], y[3], z[3];
+  an_mulv(Q, s, p);
+  an_mulvT(Q, sd, x);
+  an_cross(wr, s, y);
+  for (int k = 0; k < 3; k++) {
+    p[k] = 0.5 * (s[k] + p[k]);
+    vr[k] = 0.5 * (x[k] + sd[k] + y[k]);
+  }
+  an_cross(wr, y, z);
+  an_cross(wd, s, x);
+  an_cross(wr, sd, y);
+  for (int k = 0; k < 3; k++) ar[k] = y[k] + 0.5 * (x[k] + z[k]);
+  if (sdd) {
+    an_mulvT(Q, sdd, x);
+    for (int k = 0; k < 3; k++) ar[k] += 0.5 * (x[k] + sdd[k]);
+  }
+  for (int a = 0; a < nd; a++) {
+    const double Sa[3] = {S[18 + a], S[24 + a], S[30 + a]};
+    an_cross(s, Sa, x);
+    for (int k = 0; k < 3; k++) S[6 * k + a] = -0.5 * x[k];
+  }
+  for (int a = 0; a < np; a++)
+    for (int k = 0; k < 3; k++) {
+      S[6 * k + nd + a] = 0.5 * (Q[3 * a + k] + (k == a));
+      S[6 * (3 + k) + nd + a] = 0;
+    }
+}
+
+/* The fluid's stretch of every body (docs D1): 1 + g, g the stretch s1 of
+ * its joints per unit length (the mean of the two, the one at the ends), and
+ * its inertia Mi + g Ma. */
+static void body_stretch(const an_chain *ch, an_chain_data *cd) {
+  chain_work *wk = cd->work;
+  const int n = ch->n;
+  for (int j = 0; j <= n; j++) {
+    double s = j == 0 ? cd->s[3] : j == n ? cd->s[3 * n] : 0.5 * (cd->s[3 * j] + cd->s[3 * j + 3]);
+    double g = s / ch->len[j];
+    wk->st[j] = 1 + g;
+    for (int k = 0; k < 36; k++) wk->Mt[36 * j + k] = ch->Mi[36 * j + k] + g * ch->Ma[36 * j + k];
+  }
+}
+
 /* Velocities and positions of every body from the head state and the joint
  * coordinates, the T and zeta of every joint, the bias wrenches (docs D3):
- * w_j = Q^T w_p + S nu, v_j = Q^T (v_p + w_p x d), zeta = [Q^T w_p x (w_p x d);
- * c + w_j x S nu (+ S nud when prescribed)]. */
+ * w_j = Q^T w_p + S nu, v_j = Q^T (v_p + w_p x D) + vr, zeta = [Q^T (w_p x (w_p x D)
+ * + 2 w_p x Q vr) + ar; c + w_j x S nu (+ S nud when prescribed)], D = d e1 + p
+ * (p, vr, ar: joint_prismatic, zero without prismatic dofs). */
 static void forward_kin(const an_chain *ch, an_chain_data *cd, int with_nud) {
   chain_work *wk = cd->work;
   double *R = cd->R;
+  const int np = ch->np;
   an_quat2mat(cd->q_o, R);
   an_copy3(cd->r_o, cd->r);
   an_mulvT(R, cd->v_o, cd->v);
   an_mulvT(R, cd->w_o, cd->w);
-  body_bias(ch, 0, R, cd->v, cd->w, wk->b);
+  if (np) body_stretch(ch, cd);
+  body_bias(ch, 0, R, cd->v, cd->w, np ? wk->st[0] : 1.0, wk->b);
   for (int j = 1; j <= ch->n; j++) {
-    double *Q = wk->Q + 9 * j, *S = wk->S + 9 * j, *c = wk->c + 3 * j;
+    double *Q = wk->Q + 9 * j, *S = wk->S + 36 * j, *c = wk->c + 3 * j;
     double *wr = wk->wr + 3 * j, *wd = wk->wd + 3 * j;
-    joint_kin(ch->joint, cd->q + 4 * j, cd->nu + 3 * j, Q, S, c);
-    s_mul(S, ch->nd, cd->nu + 3 * j, wr, 0);
-    if (with_nud) s_mul(S, ch->nd, cd->nud + 3 * j, wd, 0);
+    joint_kin(joint_rot(ch), cd->q + 4 * j, cd->nu + 3 * j, Q, S + 18, c);
+    s_mul(S + 18, ch->nd, cd->nu + 3 * j, wr, 0);
+    if (with_nud) s_mul(S + 18, ch->nd, cd->nud + 3 * j, wd, 0);
     else wd[0] = wd[1] = wd[2] = 0;
     for (int k = 0; k < 3; k++) wd[k] += c[k];
-    double d = ch->len[j - 1], dv[3] = {d, 0, 0}, x[3], y[3], z[3];
+    double d = ch->len[j - 1], dv[3] = {d, 0, 0}, x[3], y[3], z[3], p[3], vr[3], ar[3];
+    if (np) {
+      joint_prismatic(ch->nd, np, Q, S, cd->s + 3 * j, cd->sd + 3 * j,
+                      with_nud ? cd->sdd + 3 * j : NULL, wr, wd, p, vr, ar);
+      for (int k = 0; k < 3; k++) dv[k] += p[k];
+    }
     const double *Rp = cd->R + 9 * (j - 1), *wp = cd->w + 3 * (j - 1), *vp = cd->v + 3 * (j - 1);
     an_mulm(Rp, Q, cd->R + 9 * j);
     an_mulv(Rp, dv, x);
@@ -75,15 +134,26 @@ static void forward_kin(const an_chain *ch, an_chain_data *cd, int with_nud) {
     an_cross(wp, dv, x);
     for (int k = 0; k < 3; k++) y[k] = vp[k] + x[k];
     an_mulvT(Q, y, cd->v + 3 * j);
+    if (np)
+      for (int k = 0; k < 3; k++) cd->v[3 * j + k] += vr[k];
     an_mulvT(Q, wp, y);
     for (int k = 0; k < 3; k++) cd->w[3 * j + k] = y[k] + wr[k];
     an_cross(wp, x, y);
+    if (np) { /* Coriolis of the sliding origin: 2 w_p x (Q vr) */
+      double pd[3];
+      an_mulv(Q, vr, pd);
+      an_cross(wp, pd, z);
+      for (int k = 0; k < 3; k++) y[k] += 2 * z[k];
+    }
     double *ze = wk->zeta + 6 * j;
     an_mulvT(Q, y, ze);
+    if (np)
+      for (int k = 0; k < 3; k++) ze[k] += ar[k];
     an_cross(cd->w + 3 * j, wr, z);
     for (int k = 0; k < 3; k++) ze[3 + k] = wd[k] + z[k];
-    joint_T(Q, d, wk->T + 36 * j);
-    body_bias(ch, j, cd->R + 9 * j, cd->v + 3 * j, cd->w + 3 * j, wk->b + 6 * j);
+    joint_T(Q, d, np ? p : NULL, wk->T + 36 * j);
+    body_bias(ch, j, cd->R + 9 * j, cd->v + 3 * j, cd->w + 3 * j, np ? wk->st[j] : 1.0,
+              wk->b + 6 * j);
   }
 }
 
@@ -100,13 +170,32 @@ static an_status finish(const an_chain *ch, an_chain_data *cd) {
     an_quat_normalize(qj);
     an_quat2mat(qj, H);
     an_mulv(H, cd->fj + 6 * j, cd->nj + 3 * j);
-    an_mulv(H, cd->fj + 6 * j + 3, cd->Mj + 3 * j);
+    if (!ch->np) {
+      an_mulv(H, cd->fj + 6 * j + 3, cd->Mj + 3 * j);
+      continue;
+    }
+    /* the torque about the ball, o_j - s / 2: M + s / 2 x n */
+    double sn[3], Mb[3];
+    an_cross(cd->s + 3 * j, cd->fj + 6 * j, sn);
+    for (int k = 0; k < 3; k++) Mb[k] = cd->fj[6 * j + 3 + k] + 0.5 * sn[k];
+    an_mulv(H, Mb, cd->Mj + 3 * j);
   }
   int ok = an_finite(cd->A, 6) && an_finite(cd->fj + 6, 6 * ch->n);
   return cd->status = ok ? AN_OK : AN_ERR_NAN;
 }
 
 /* -------------------------------------------------- D5: inverse dynamics */
+
+/* The generalized forces S^T F of a joint with prismatic dofs: the torques
+ * (rotation dofs) and the prismatic forces. */
+static void joint_forces(const an_chain *ch, const double *S, const double *F, double *tau,
+                         double *f) {
+  for (int a = 0; a < ch->nd + ch->np; a++) {
+    double x = 0;
+    for (int k = 0; k < 6; k++) x += S[6 * k + a] * F[k];
+    if (a < ch->nd) tau[a] = x; else f[a - ch->nd] = x;
+  }
+}
 
 /* Inverse dynamics with the free-floating head (docs D5): composite inertias
  * Ic_{j-1} = M_{j-1} + T^T Ic_j T, biases pc_{j-1} = b_{j-1} + T^T (Ic_j zeta_j + pc_j)
@@ -116,7 +205,8 @@ an_status an_chain_inverse(const an_chain *ch, an_chain_data *cd) {
   chain_work *wk = cd->work;
   forward_kin(ch, cd, 1);
   int n = ch->n;
-  memcpy(wk->IA + 36 * n, ch->Mi + 36 * n, 36 * sizeof(double));
+  const double *Mb = ch->np ? wk->Mt : ch->Mi; /* the bodies' inertias */
+  memcpy(wk->IA + 36 * n, Mb + 36 * n, 36 * sizeof(double));
   memcpy(wk->pA + 6 * n, wk->b + 6 * n, 6 * sizeof(double));
   for (int j = n; j >= 1; j--) {
     double x[6], TI[36];
@@ -124,7 +214,7 @@ an_status an_chain_inverse(const an_chain *ch, an_chain_data *cd) {
     for (int k = 0; k < 6; k++) x[k] += wk->pA[6 * j + k];
     an_m6_vec(wk->T + 36 * j, x, x, 1);
     an_m6_congruence(wk->T + 36 * j, wk->IA + 36 * j, TI);
-    for (int k = 0; k < 36; k++) wk->IA[36 * (j - 1) + k] = ch->Mi[36 * (j - 1) + k] + TI[k];
+    for (int k = 0; k < 36; k++) wk->IA[36 * (j - 1) + k] = Mb[36 * (j - 1) + k] + TI[k];
     for (int k = 0; k < 6; k++) wk->pA[6 * (j - 1) + k] = wk->b[6 * (j - 1) + k] + x[k];
   }
   double rhs[6];
@@ -136,7 +226,8 @@ an_status an_chain_inverse(const an_chain *ch, an_chain_data *cd) {
     for (int k = 0; k < 6; k++) A[k] += wk->zeta[6 * j + k];
     an_m6_vec(wk->IA + 36 * j, A, F, 0);
     for (int k = 0; k < 6; k++) F[k] += wk->pA[6 * j + k];
-    s_mul(wk->S + 9 * j, ch->nd, F + 3, cd->tau + 3 * j, 1);
+    if (ch->np) joint_forces(ch, wk->S + 36 * j, F, cd->tau + 3 * j, cd->f + 3 * j);
+    else s_mul(wk->S + 36 * j + 18, ch->nd, F + 3, cd->tau + 3 * j, 1);
   }
   return finish(ch, cd);
 }
@@ -144,90 +235,102 @@ an_status an_chain_inverse(const an_chain *ch, an_chain_data *cd) {
 /* --------------------------------------------------- D6: direct dynamics */
 
 /* Direct dynamics (docs D6), articulated bodies with the floating head:
- * backwards U = IA_j [0; S], D = S^T U_w, u = tau - S^T pA_j^w,
+ * backwards U = IA_j S, D = S^T U, u = [tau; f] - S^T pA_j,
  * Ia = IA_j - U D^-1 U^T, pa = pA_j + Ia zeta + U D^-1 u,
  * IA_{j-1} = M_{j-1} + T^T Ia T, pA_{j-1} = b_{j-1} + T^T pa; A_0 = -IA_0^-1 pA_0;
- * forwards A' = T A_{j-1} + zeta, nud = D^-1 (u - U^T A'), A_j = A' + [0; S nud]. */
+ * forwards A' = T A_{j-1} + zeta, nud = D^-1 (u - U^T A'), A_j = A' + S nud.
+ * S is 6 x (nd + np); without prismatic dofs its linear rows are zero and skipped.
+ * The prismatic forces are cd->f. */
 an_status an_chain_direct(const an_chain *ch, an_chain_data *cd, const double *tau) {
   chain_work *wk = cd->work;
   forward_kin(ch, cd, 0);
-  const int n = ch->n, nd = ch->nd;
-  memcpy(wk->IA + 36 * n, ch->Mi + 36 * n, 36 * sizeof(double));
+  const int n = ch->n, nd = ch->nd, nt = ch->nd + ch->np, k0 = ch->np ? 0 : 3;
+  const double *Mb = ch->np ? wk->Mt : ch->Mi; /* the bodies' inertias */
+  memcpy(wk->IA + 36 * n, Mb + 36 * n, 36 * sizeof(double));
   memcpy(wk->pA + 6 * n, wk->b + 6 * n, 6 * sizeof(double));
   for (int j = n; j >= 1; j--) {
-    const double *IA = wk->IA + 36 * j, *pA = wk->pA + 6 * j, *S = wk->S + 9 * j;
-    double *U = wk->U + 18 * j, *Di = wk->Dinv + 9 * j, *u = wk->u + 3 * j;
-    /* U (6 x nd, row-major stride 3) = IA[:, 3:6] S */
+    const double *IA = wk->IA + 36 * j, *pA = wk->pA + 6 * j, *S = wk->S + 36 * j;
+    double *U = wk->U + 36 * j, *Di = wk->Dinv + 36 * j, *u = wk->u + 6 * j;
+    /* U (6 x nt, stride 6) = IA S */
     for (int i = 0; i < 6; i++)
-      for (int a = 0; a < nd; a++) {
+      for (int a = 0; a < nt; a++) {
         double s = 0;
-        for (int k = 0; k < 3; k++) s += IA[6 * i + 3 + k] * S[3 * k + a];
-        U[3 * i + a] = s;
+        for (int k = k0; k < 6; k++) s += IA[6 * i + k] * S[6 * k + a];
+        U[6 * i + a] = s;
       }
-    double D[9];
-    for (int a = 0; a < nd; a++)
-      for (int b = 0; b < nd; b++) {
+    double D[36];
+    for (int a = 0; a < nt; a++)
+      for (int b = 0; b < nt; b++) {
         double s = 0;
-        for (int k = 0; k < 3; k++) s += S[3 * k + a] * U[3 * (3 + k) + b];
-        D[nd * a + b] = s;
+        for (int k = k0; k < 6; k++) s += S[6 * k + a] * U[6 * k + b];
+        D[nt * a + b] = s;
       }
-    for (int b = 0; b < nd; b++) { /* D^-1 column by column */
-      double e[3] = {0, 0, 0}, x[3];
+    for (int b = 0; b < nt; b++) { /* D^-1 column by column */
+      double e[6] = {0, 0, 0, 0, 0, 0}, x[6];
       e[b] = 1;
-      if (!an_spd_solve(nd, D, e, x)) return cd->status = AN_ERR_SINGULAR;
-      for (int a = 0; a < nd; a++) Di[3 * a + b] = x[a];
+      if (!an_spd_solve(nt, D, e, x)) return cd->status = AN_ERR_SINGULAR;
+      for (int a = 0; a < nt; a++) Di[6 * a + b] = x[a];
     }
-    double sp[3];
-    s_mul(S, nd, pA + 3, sp, 1);
-    for (int a = 0; a < nd; a++) u[a] = tau[3 * j + a] - sp[a];
-    /* UD = U D^-1 (6 x nd) */
-    double UD[18], Ia[36], pa[6], du[3];
+    for (int a = 0; a < nt; a++) {
+      double s = 0;
+      for (int k = k0; k < 6; k++) s += S[6 * k + a] * pA[k];
+      u[a] = (a < nd ? tau[3 * j + a] : cd->f[3 * j + a - nd]) - s;
+    }
+    /* UD = U D^-1 (6 x nt) */
+    double UD[36], Ia[36], pa[6];
     for (int i = 0; i < 6; i++)
-      for (int a = 0; a < nd; a++) {
+      for (int a = 0; a < nt; a++) {
         double s = 0;
-        for (int b = 0; b < nd; b++) s += U[3 * i + b] * Di[3 * b + a];
-        UD[3 * i + a] = s;
+        for (int b = 0; b < nt; b++) s += U[6 * i + b] * Di[6 * b + a];
+        UD[6 * i + a] = s;
       }
     for (int i = 0; i < 6; i++)
       for (int k = 0; k < 6; k++) {
         double s = 0;
-        for (int a = 0; a < nd; a++) s += UD[3 * i + a] * U[3 * k + a];
+        for (int a = 0; a < nt; a++) s += UD[6 * i + a] * U[6 * k + a];
         Ia[6 * i + k] = IA[6 * i + k] - s;
       }
-    for (int a = 0; a < nd; a++) du[a] = u[a];
     an_m6_vec(Ia, wk->zeta + 6 * j, pa, 0);
     for (int i = 0; i < 6; i++) {
       double s = 0;
-      for (int a = 0; a < nd; a++) s += UD[3 * i + a] * du[a];
+      for (int a = 0; a < nt; a++) s += UD[6 * i + a] * u[a];
       pa[i] += pA[i] + s;
     }
     double TI[36];
     an_m6_congruence(wk->T + 36 * j, Ia, TI);
     an_m6_vec(wk->T + 36 * j, pa, pa, 1);
-    for (int k = 0; k < 36; k++) wk->IA[36 * (j - 1) + k] = ch->Mi[36 * (j - 1) + k] + TI[k];
+    for (int k = 0; k < 36; k++) wk->IA[36 * (j - 1) + k] = Mb[36 * (j - 1) + k] + TI[k];
     for (int k = 0; k < 6; k++) wk->pA[6 * (j - 1) + k] = wk->b[6 * (j - 1) + k] + pa[k];
   }
   double rhs[6];
   for (int k = 0; k < 6; k++) rhs[k] = -wk->pA[k];
   if (!an_spd_solve(6, wk->IA, rhs, cd->A)) return cd->status = AN_ERR_SINGULAR;
   for (int j = 1; j <= n; j++) {
-    double *A = cd->A + 6 * j, *F = cd->fj + 6 * j, x[3], Sx[3];
-    const double *U = wk->U + 18 * j, *Di = wk->Dinv + 9 * j, *u = wk->u + 3 * j;
+    double *A = cd->A + 6 * j, *F = cd->fj + 6 * j, x[6], acc[6];
+    const double *U = wk->U + 36 * j, *Di = wk->Dinv + 36 * j, *u = wk->u + 6 * j;
+    const double *S = wk->S + 36 * j;
     an_m6_vec(wk->T + 36 * j, cd->A + 6 * (j - 1), A, 0);
     for (int k = 0; k < 6; k++) A[k] += wk->zeta[6 * j + k];
-    for (int a = 0; a < nd; a++) {
+    for (int a = 0; a < nt; a++) {
       double s = u[a];
-      for (int i = 0; i < 6; i++) s -= U[3 * i + a] * A[i];
+      for (int i = 0; i < 6; i++) s -= U[6 * i + a] * A[i];
       x[a] = s;
     }
-    double *nud = cd->nud + 3 * j;
-    for (int a = 0; a < 3; a++) {
+    for (int a = 0; a < nt; a++) {
       double s = 0;
-      for (int b = 0; b < nd; b++) s += Di[3 * a + b] * x[b];
-      nud[a] = a < nd ? s : 0;
+      for (int b = 0; b < nt; b++) s += Di[6 * a + b] * x[b];
+      acc[a] = s;
     }
-    s_mul(wk->S + 9 * j, nd, nud, Sx, 0);
-    for (int k = 0; k < 3; k++) A[3 + k] += Sx[k];
+    for (int i = k0; i < 6; i++) {
+      double s = 0;
+      for (int a = 0; a < nt; a++) s += S[6 * i + a] * acc[a];
+      A[i] += s;
+    }
+    double *nud = cd->nud + 3 * j, *sdd = cd->sdd + 3 * j;
+    for (int a = 0; a < 3; a++) {
+      nud[a] = a < nd ? acc[a] : 0;
+      sdd[a] = a < ch->np ? acc[nd + a] : 0;
+    }
     an_m6_vec(wk->IA + 36 * j, A, F, 0);
     for (int k = 0; k < 6; k++) F[k] += wk->pA[6 * j + k];
     for (int a = 0; a < 3; a++) cd->tau[3 * j + a] = a < nd ? tau[3 * j + a] : 0;
@@ -248,6 +351,12 @@ static void load_state(const an_chain *ch, an_chain_data *cd, const double *y) {
       memcpy(cd->q + 4 * j, y + 13 + 7 * (j - 1), 4 * sizeof(double));
       memcpy(cd->nu + 3 * j, y + 17 + 7 * (j - 1), 3 * sizeof(double));
     }
+  if (cd->mode == AN_CHAIN_TORQUE && ch->np)
+    for (int j = 1; j <= ch->n; j++) {
+      const double *z = y + 13 + 7 * (size_t)ch->n + 6 * (j - 1);
+      memcpy(cd->s + 3 * j, z, 3 * sizeof(double));
+      memcpy(cd->sd + 3 * j, z + 3, 3 * sizeof(double));
+    }
 }
 
 /* Copy cd's state into y. */
@@ -260,6 +369,11 @@ static void save_state(const an_chain *ch, const an_chain_data *cd, double *y) {
     memcpy(y + 13 + 7 * (j - 1), cd->q + 4 * j, 4 * sizeof(double));
     memcpy(y + 17 + 7 * (j - 1), cd->nu + 3 * j, 3 * sizeof(double));
   }
+  for (int j = 1; ch->np && j <= ch->n; j++) {
+    double *z = y + 13 + 7 * (size_t)ch->n + 6 * (j - 1);
+    memcpy(z, cd->s + 3 * j, 3 * sizeof(double));
+    memcpy(z + 3, cd->sd + 3 * j, 3 * sizeof(double));
+  }
 }
 
 /* Accelerations at the state held in cd at time t (inverse dynamics on the
@@ -269,12 +383,15 @@ static an_status evaluate(const an_chain *ch, an_chain_data *cd, double t, doubl
   cd->t = t;
   if (cd->mode == AN_CHAIN_PRESCRIBED) {
     an_chain_gait_joints(ch, cd, t, cd->q, cd->nu, cd->nud);
+    if (ch->np) an_chain_gait_prismatic(ch, t, cd->s, cd->sd, cd->sdd);
     st = an_chain_inverse(ch, cd);
   } else {
-    double *tau = ((chain_work *)cd->work)->u; /* scratch until the direct pass */
-    (void)tau;
     memset(cd->tau, 0, 3 * sizeof(double) * ((size_t)ch->n + 1));
     if (cd->torque_fn) cd->torque_fn(ch, t, cd->q, cd->nu, cd->torque_user, cd->tau);
+    if (ch->np) {
+      memset(cd->f, 0, 3 * sizeof(double) * ((size_t)ch->n + 1));
+      if (cd->force_fn) cd->force_fn(ch, t, cd->s, cd->sd, cd->force_user, cd->f);
+    }
     st = an_chain_direct(ch, cd, cd->tau);
   }
   if (st != AN_OK || !yd) return st;
@@ -289,7 +406,7 @@ static an_status evaluate(const an_chain *ch, an_chain_data *cd, double t, doubl
     memset(z, 0, 7 * sizeof(double));
     if (cd->mode != AN_CHAIN_TORQUE) continue;
     const double *nu = cd->nu + 3 * j;
-    if (ch->joint == AN_JOINT_SPHERICAL) { /* q' = 1/2 q (0, nu), nu in the child frame */
+    if (joint_rot(ch) == AN_JOINT_SPHERICAL) { /* q' = 1/2 q (0, nu), nu in the child frame */
       double wn[4] = {0, nu[0], nu[1], nu[2]};
       an_quat_mul(cd->q + 4 * j, wn, qd);
       for (int k = 0; k < 4; k++) z[k] = 0.5 * qd[k];
@@ -298,13 +415,20 @@ static an_status evaluate(const an_chain *ch, an_chain_data *cd, double t, doubl
     }
     memcpy(z + 4, cd->nud + 3 * j, 3 * sizeof(double));
   }
+  for (int j = 1; ch->np && j <= ch->n; j++) {
+    double *z = yd + 13 + 7 * (size_t)ch->n + 6 * (j - 1);
+    memset(z, 0, 6 * sizeof(double));
+    if (cd->mode != AN_CHAIN_TORQUE) continue;
+    memcpy(z, cd->sd + 3 * j, 3 * sizeof(double));
+    memcpy(z + 3, cd->sdd + 3 * j, 3 * sizeof(double));
+  }
   return st;
 }
 
 /* Renormalise the quaternions of a state vector. */
 static void normalize_state(const an_chain *ch, const an_chain_data *cd, double *y) {
   an_quat_normalize(y + 3);
-  if (cd->mode == AN_CHAIN_TORQUE && ch->joint == AN_JOINT_SPHERICAL)
+  if (cd->mode == AN_CHAIN_TORQUE && joint_rot(ch) == AN_JOINT_SPHERICAL)
     for (int j = 0; j < ch->n; j++) an_quat_normalize(y + 13 + 7 * j);
 }
 
@@ -320,6 +444,11 @@ void an_chain_reset(const an_chain *ch, an_chain_data *cd) {
   memset(cd->nu, 0, 3 * sizeof(double) * ((size_t)ch->n + 1));
   memset(cd->nud, 0, 3 * sizeof(double) * ((size_t)ch->n + 1));
   an_chain_gait_joints(ch, cd, 0, cd->q, cd->nu, cd->nud);
+  memset(cd->s, 0, 3 * sizeof(double) * ((size_t)ch->n + 1));
+  memset(cd->sd, 0, 3 * sizeof(double) * ((size_t)ch->n + 1));
+  memset(cd->sdd, 0, 3 * sizeof(double) * ((size_t)ch->n + 1));
+  memset(cd->f, 0, 3 * sizeof(double) * ((size_t)ch->n + 1));
+  if (ch->np) an_chain_gait_prismatic(ch, 0, cd->s, cd->sd, cd->sdd);
   double q0[4], R0[9], Qh[9], wh[3], wdh[3], R[9], x[3];
   memcpy(q0, cfg->initial.orientation, sizeof q0);
   an_quat_normalize(q0);
@@ -331,6 +460,18 @@ void an_chain_reset(const an_chain *ch, an_chain_data *cd) {
   memcpy(cd->v_o, cfg->initial.velocity, sizeof cd->v_o);
   an_mulv(R, wh, x);
   for (int k = 0; k < 3; k++) cd->w_o[k] = cfg->initial.angular_velocity[k] + x[k];
+  if (ch->np) { /* the head's middle where the law puts m_0: the nose moved by R0 int_0^m0 G */
+    double G[3], Gd[3], Gdd[3], dr[3], dv[3], wx[3];
+    an_chain_gait_strain(ch->m, 0, 0, body_mid(ch, 0), ch->substeps, G, Gd, Gdd);
+    if (ch->np == 1) G[1] = G[2] = Gd[1] = Gd[2] = 0;
+    an_mulv(R0, G, dr);
+    an_mulv(R0, Gd, dv);
+    an_cross(cfg->initial.angular_velocity, dr, wx);
+    for (int k = 0; k < 3; k++) {
+      cd->r_o[k] += dr[k];
+      cd->v_o[k] += dv[k] + wx[k];
+    }
+  }
   wk->k1_valid = 0;
   evaluate(ch, cd, 0, NULL);
 }
@@ -395,6 +536,8 @@ an_status an_chain_copy_state(const an_chain *ch, an_chain_data *dst, const an_c
   memcpy(dst->w_o, src->w_o, sizeof dst->w_o);
   memcpy(dst->q, src->q, 4 * sizeof(double) * nb);
   memcpy(dst->nu, src->nu, 3 * sizeof(double) * nb);
+  memcpy(dst->s, src->s, 3 * sizeof(double) * nb);
+  memcpy(dst->sd, src->sd, 3 * sizeof(double) * nb);
   dst->nstep = src->nstep;
   ((chain_work *)dst->work)->k1_valid = 0;
   return dst->status = evaluate(ch, dst, src->t, NULL);

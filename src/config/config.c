@@ -68,7 +68,8 @@ static const char *const gait_names[] = {"propulsion", "turning", "submergence",
 static const char *const integrator_names[] = {"rk4", "dopri5"};
 /* index = an_config body.discretization, body.joint (an_joint_kind) */
 static const char *const discretization_names[] = {"continuous", "discrete"};
-static const char *const joint_names[] = {"spherical", "universal", "revolute"};
+static const char *const joint_names[] = {"spherical", "universal", "revolute", "extensible",
+                                          "reissner"};
 static const char *const control_names[] = {"gait", "pd"}; /* index = body.control */
 static const char *const format_names[] = {"csv", "hdf5"};  /* index = output.format */
 /* index = an_kinematics_kind */
@@ -375,16 +376,31 @@ static const node *wave_part(const node *root, const char *name) {
 
 /* body.kinematics against the gait: a component the platform cannot move
  * (K1 under universal; G1 under spherical and universal; G2, G3 unless
- * reissner) must be zero; a discrete body is spherical (its joints are
- * body.joint). */
+ * reissner) must be zero; a discrete body's kinematics is its joints'
+ * (spherical for the rotary joints, extensible, reissner for the prismatic
+ * ones, which body.control pd does not drive). */
 static int kinematics_checks(const an_config *cfg, const node *root, ctx *c) {
   an_kinematics_kind kin = cfg->body.kinematics;
   const char *kname = kinematics_names[kin];
   const node *knode = cfg_lookup(root, "body", "kinematics");
-  if (kin != AN_KIN_SPHERICAL && cfg->body.discretization == AN_DISCRETE)
-    return cfg_fail(c, either(knode, cfg_lookup(root, "body", "discretization")),
-                    "body.kinematics", "'%s' is for the continuous body; a discrete body's "
-                    "joints are set by body.joint", kname);
+  if (cfg->body.discretization == AN_DISCRETE) {
+    const an_joint_kind jt = cfg->body.joint;
+    const an_kinematics_kind want = jt == AN_JOINT_EXTENSIBLE ? AN_KIN_EXTENSIBLE :
+                                    jt == AN_JOINT_REISSNER ? AN_KIN_REISSNER : AN_KIN_SPHERICAL;
+    const node *jnode = cfg_lookup(root, "body", "joint");
+    if (kin != want && kin != AN_KIN_SPHERICAL)
+      return cfg_fail(c, either(knode, cfg_lookup(root, "body", "discretization")),
+                      "body.kinematics", "'%s' does not match body.joint '%s' of a discrete "
+                      "body (extensible needs body.joint: extensible, reissner needs reissner, "
+                      "the rotary joints spherical)", kname, joint_names[jt]);
+    if (kin != want)
+      return cfg_fail(c, either(jnode, cfg_lookup(root, "body", "discretization")), "body.joint",
+                      "'%s' needs body.kinematics: %s", joint_names[jt], kinematics_names[want]);
+    if (want != AN_KIN_SPHERICAL && cfg->body.control == AN_CONTROL_PD)
+      return cfg_fail(c, either(cfg_lookup(root, "body", "control"), jnode), "body.control",
+                      "'pd' drives rotary joints only; body.joint '%s' needs body.control: gait",
+                      joint_names[jt]);
+  }
   /* free[k]: component k of (K1, K2, K3, G1, G2, G3) may move */
   const int free[6] = {kin != AN_KIN_UNIVERSAL, 1, 1, kin >= AN_KIN_EXTENSIBLE,
                        kin == AN_KIN_REISSNER, kin == AN_KIN_REISSNER};

@@ -17,6 +17,12 @@ static const char *const TORQUE_COLS[] = {"t", "X", "M1", "M2", "M3", "n1", "n2"
 static const char *const JOINTS_COLS[] = {"t",    "joint", "X",    "q0",   "q1",   "q2",
                                           "q3",   "nu1",   "nu2",  "nu3",  "nud1", "nud2",
                                           "nud3", "tau1",  "tau2", "tau3"};
+/* joints.csv of prismatic joints (body.joint extensible, reissner): the same,
+ * then the prismatic coordinates, velocities, accelerations and forces */
+static const char *const JOINTS_PCOLS[] = {
+    "t",    "joint", "X",    "q0",   "q1",   "q2",   "q3",  "nu1", "nu2", "nu3",
+    "nud1", "nud2",  "nud3", "tau1", "tau2", "tau3", "s1",  "s2",  "s3",  "sd1",
+    "sd2",  "sd3",   "sdd1", "sdd2", "sdd3", "f1",   "f2",  "f3"};
 static const char *const FIELDS_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "qx", "qy",
                                           "qz", "vx", "vy", "vz", "wx", "wy", "wz", "n1",
                                           "n2", "n3", "M1", "M2", "M3", "body"};
@@ -52,8 +58,9 @@ static void layout(const an_system *s, an_run_layout *lay) {
   lay->col[AN_TAB_HEAD] = HEAD_COLS;
   lay->ncol[AN_TAB_TORQUE] = NCOL(TORQUE_COLS);
   lay->col[AN_TAB_TORQUE] = TORQUE_COLS;
-  lay->ncol[AN_TAB_JOINTS] = NCOL(JOINTS_COLS);
-  lay->col[AN_TAB_JOINTS] = JOINTS_COLS;
+  const int np = ((const chain_sys *)s)->ch->np;
+  lay->ncol[AN_TAB_JOINTS] = np ? NCOL(JOINTS_PCOLS) : NCOL(JOINTS_COLS);
+  lay->col[AN_TAB_JOINTS] = np ? JOINTS_PCOLS : JOINTS_COLS;
   lay->ncol[AN_TAB_FIELDS] = NCOL(FIELDS_COLS);
   lay->col[AN_TAB_FIELDS] = FIELDS_COLS;
   lay->ncol[AN_TAB_BODY] = NCOL(BODY_COLS);
@@ -156,6 +163,14 @@ static int to_side(an_system *s) {
   return 0;
 }
 
+/* Power of joint j: tau . nu over its rotation dofs, f . sd over its prismatic ones. */
+static double joint_power(const an_chain *ch, const an_chain_data *cd, int j) {
+  double p = 0;
+  for (int a = 0; a < ch->nd; a++) p += cd->tau[3 * j + a] * cd->nu[3 * j + a];
+  for (int a = 0; a < ch->np; a++) p += cd->f[3 * j + a] * cd->sd[3 * j + a];
+  return p;
+}
+
 /* The rows of instance i at its current state. */
 static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame, char *err,
                 size_t n) {
@@ -188,6 +203,12 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
       put(&r, cd->nu + 3 * j, 3);
       put(&r, cd->nud + 3 * j, 3);
       put(&r, cd->tau + 3 * j, 3);
+      if (ch->np) {
+        put(&r, cd->s + 3 * j, 3);
+        put(&r, cd->sd + 3 * j, 3);
+        put(&r, cd->sdd + 3 * j, 3);
+        put(&r, cd->f + 3 * j, 3);
+      }
       if (k->rows(k, AN_TAB_JOINTS, 1, s->row, err, n)) return -1;
     }
   }
@@ -215,7 +236,7 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
       const double *M = j ? cd->Mj + 3 * j : zero, *nj = j ? cd->nj + 3 * j : zero;
       an_mat2quat(cd->R + 9 * j, q);
       np = sqrt(nj[0] * nj[0] + nj[1] * nj[1] + nj[2] * nj[2]);
-      for (int a = 0; j && a < ch->nd; a++) p += cd->tau[3 * j + a] * cd->nu[3 * j + a];
+      if (j) p = joint_power(ch, cd, j);
       put(&r, &cd->t, 1);
       put(&r, ch->X + j, 1);
       put(&r, cd->r + 3 * j, 3);
@@ -231,14 +252,13 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
 }
 
 /* The main instance's metrics sample: power sum tau . nu over the joints, the
- * joint torques at their abscissas. */
+ * joint torques at their abscissas (f . sd added for prismatic dofs). */
 static void metrics(an_system *s, an_metrics *a) {
   chain_sys *c = (chain_sys *)s;
   const an_chain *ch = c->ch;
   const an_chain_data *cd = c->cd[SYS_MAIN];
   double P = 0;
-  for (int j = 1; j <= ch->n; j++)
-    for (int k = 0; k < ch->nd; k++) P += cd->tau[3 * j + k] * cd->nu[3 * j + k];
+  for (int j = 1; j <= ch->n; j++) P += joint_power(ch, cd, j);
   an_metrics_point p = {cd->t, {0}, {0}, {0}, P, ch->n, 1, ch->X + 1, cd->Mj + 3, NAN, NAN, NULL, 0};
   memcpy(p.r_o, cd->r_o, sizeof p.r_o);
   memcpy(p.v_o, cd->v_o, sizeof p.v_o);
@@ -257,7 +277,8 @@ static void check(an_system *s, an_warnings *w) {
 static void summary(const an_system *s, an_run_summary *sum) {
   const chain_sys *c = (const chain_sys *)s;
   const an_chain_data *cd = c->cd[SYS_MAIN];
-  static const char *const joint[] = {"spherical", "universal", "revolute"};
+  static const char *const joint[] = {"spherical", "universal", "revolute", "extensible",
+                                      "reissner"};
   sum->discrete = 1;
   sum->nodes = c->ch->n;
   sum->joint = joint[c->ch->joint];
