@@ -396,6 +396,60 @@ static void test_refusals(void **state) {
   assert_null(f); /* nothing written */
 }
 
+/* 6. Through the command line (examples/stretch.yaml as a discrete reissner
+ *    body): joints.csv keeps its 16 columns in place and appends the
+ *    prismatic ones; at the last sample the s columns are the gait's
+ *    prismatic coordinates (an_chain_gait_prismatic) to the digits printed. */
+static void test_run_files(void **state) {
+  (void)state;
+  const char *exe = getenv("ANGUILLA");
+  if (!exe) exe = "build/anguilla";
+  char dir[] = "/tmp/test_chain_prismatic_run_XXXXXX", cmd[1024], path[600], line[4096];
+  assert_non_null(mkdtemp(dir));
+  snprintf(cmd, sizeof cmd, "%s run examples/stretch.yaml --set body.discretization=discrete "
+           "--set body.joint=reissner --set numerics.t_end=1.5 -o %s/out >/dev/null 2>&1",
+           exe, dir);
+  assert_int_equal(system(cmd), 0);
+  snprintf(path, sizeof path, "%s/out/joints.csv", dir);
+  FILE *f = fopen(path, "r");
+  assert_non_null(f);
+  assert_non_null(fgets(line, sizeof line, f));
+  assert_string_equal(line, "t,joint,X,q0,q1,q2,q3,nu1,nu2,nu3,nud1,nud2,nud3,tau1,tau2,tau3,"
+                            "s1,s2,s3,sd1,sd2,sd3,sdd1,sdd2,sdd3,f1,f2,f3\n");
+  double row[13][28], t = 0;
+  int nrow = 0;
+  while (fgets(line, sizeof line, f)) { /* keep the last sample's 12 rows */
+    double v[28];
+    char *p = line;
+    for (int k = 0; k < 28; k++) v[k] = strtod(p, &p), p += *p == ',';
+    int j = (int)v[1];
+    assert_true(j >= 1 && j <= 12);
+    memcpy(row[j], v, sizeof v);
+    t = v[0];
+    nrow++;
+  }
+  fclose(f);
+  assert_int_equal(nrow % 12, 0);
+  char err[512];
+  char *sets[] = {"body.discretization=discrete", "body.joint=reissner"};
+  an_config c;
+  assert_int_equal(an_config_load(&c, "examples/stretch.yaml", 2, sets, err, sizeof err), 0);
+  an_chain *ch = tc_chain(&c, 12, AN_JOINT_REISSNER);
+  double S[39], Sd[39], Sdd[39], e = 0, smax = 0;
+  an_chain_gait_prismatic(ch, t, S, Sd, Sdd);
+  for (int j = 1; j <= 12; j++)
+    for (int a = 0; a < 3; a++) {
+      e = fmax(e, fabs(row[j][16 + a] - S[3 * j + a]) + fabs(row[j][19 + a] - Sd[3 * j + a]));
+      smax = fmax(smax, fabs(S[3 * j + a]));
+    }
+  print_message("t = %g: joints.csv s, sd against the gait: %.2e (max |s| %.3g m)\n", t, e, smax);
+  assert_true(t == 1.5 && smax > 1e-3 && e < 1e-15);
+  an_chain_free(ch);
+  an_config_free(&c);
+  snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+  assert_int_equal(system(cmd), 0);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_zero_strain),
@@ -404,6 +458,7 @@ int main(void) {
       cmocka_unit_test(test_replay_torques_forces),
       cmocka_unit_test(test_convergence),
       cmocka_unit_test(test_refusals),
+      cmocka_unit_test(test_run_files),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

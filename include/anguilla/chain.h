@@ -1,5 +1,6 @@
 /* anguilla, the poly-articulated prototype (issue 4): the body cut into a head
- * and n rigid vertebrae joined by spherical, universal or revolute joints, with
+ * and n rigid vertebrae joined by spherical, universal or revolute joints, or
+ * by the prismatic extensible and reissner joints (issue 10), with
  * the Morison fluid of the continuous model per vertebra; inverse dynamics
  * with a free-floating head (composite inertias, O(n)) and direct dynamics
  * (articulated bodies, O(n)).  Khalil, Gallot, Boyer, IEEE Trans. SMC-C 37(6),

@@ -1,10 +1,12 @@
 /* The poly-articulated prototype (issue 4): a head and n rigid vertebrae cut
- * from the continuous body, joined by spherical, universal or revolute joints,
+ * from the continuous body, joined by spherical, universal or revolute joints
+ * (or extensible, reissner: a ball with prismatic dofs, issue 10),
  * in the Morison fluid of the continuous model (Khalil, Gallot, Boyer, IEEE
  * Trans. SMC-C 37(6), 2007 for the problem).  The recursions are derived in
  * docs/discrete.md, section by section:
  *   D1 mass properties       chain_properties, body_inertia (this file)
- *   D2 joint kinematics      joint_kin (chain_priv.h), gait_joint, an_chain_gait_joints (here)
+ *   D2 joint kinematics      joint_kin (chain_priv.h), gait_joint, an_chain_gait_joints (here),
+ *                            joint_prismatic (chain_dynamics.c), an_chain_gait_prismatic (here)
  *   D3 velocity recursion    forward_kin            (chain_dynamics.c)
  *   D4 body wrench           body_bias              (chain_dynamics.c)
  *   D5 inverse dynamics      an_chain_inverse       (chain_dynamics.c, composite inertias)
