@@ -240,11 +240,14 @@ an_status an_chain_inverse(const an_chain *ch, an_chain_data *cd) {
  * IA_{j-1} = M_{j-1} + T^T Ia T, pA_{j-1} = b_{j-1} + T^T pa; A_0 = -IA_0^-1 pA_0;
  * forwards A' = T A_{j-1} + zeta, nud = D^-1 (u - U^T A'), A_j = A' + S nud.
  * S is 6 x (nd + np); without prismatic dofs its linear rows are zero and skipped.
- * The prismatic forces are cd->f. */
-an_status an_chain_direct(const an_chain *ch, an_chain_data *cd, const double *tau) {
+ * The prismatic forces are cd->f.  k0: the first row of S used (3 without
+ * prismatic dofs), nd and nt = nd + np: constants of each inlined copy. */
+static inline __attribute__((always_inline)) an_status
+direct_dyn(const an_chain *ch, an_chain_data *cd, const double *tau, const int k0, const int nd,
+           const int nt) {
   chain_work *wk = cd->work;
   forward_kin(ch, cd, 0);
-  const int n = ch->n, nd = ch->nd, nt = ch->nd + ch->np, k0 = ch->np ? 0 : 3;
+  const int n = ch->n;
   const double *Mb = ch->np ? wk->Mt : ch->Mi; /* the bodies' inertias */
   memcpy(wk->IA + 36 * n, Mb + 36 * n, 36 * sizeof(double));
   memcpy(wk->pA + 6 * n, wk->b + 6 * n, 6 * sizeof(double));
@@ -329,13 +332,21 @@ an_status an_chain_direct(const an_chain *ch, an_chain_data *cd, const double *t
     double *nud = cd->nud + 3 * j, *sdd = cd->sdd + 3 * j;
     for (int a = 0; a < 3; a++) {
       nud[a] = a < nd ? acc[a] : 0;
-      sdd[a] = a < ch->np ? acc[nd + a] : 0;
+      sdd[a] = a < nt - nd ? acc[nd + a] : 0;
     }
     an_m6_vec(wk->IA + 36 * j, A, F, 0);
     for (int k = 0; k < 6; k++) F[k] += wk->pA[6 * j + k];
     for (int a = 0; a < 3; a++) cd->tau[3 * j + a] = a < nd ? tau[3 * j + a] : 0;
   }
   return finish(ch, cd);
+}
+
+/* Direct dynamics (docs D6): direct_dyn with or without the linear rows of S. */
+an_status an_chain_direct(const an_chain *ch, an_chain_data *cd, const double *tau) {
+  if (ch->np) return ch->np == 1 ? direct_dyn(ch, cd, tau, 0, 3, 4) :
+                                   direct_dyn(ch, cd, tau, 0, 3, 6);
+  return ch->nd == 3 ? direct_dyn(ch, cd, tau, 3, 3, 3) :
+         ch->nd == 2 ? direct_dyn(ch, cd, tau, 3, 2, 2) : direct_dyn(ch, cd, tau, 3, 1, 1);
 }
 
 /* ------------------------------------------------ D7: time integration */
