@@ -114,6 +114,49 @@ static void test_momentum(void **state) {
   }
 }
 
+/* Spring-damper prismatic forces (an_chain_force_fn): f = -200 s - 0.5 sd. */
+static void spring_force(const an_chain *ch, double t, const double *s, const double *sd,
+                         void *user, double *f) {
+  (void)t; (void)user;
+  for (int j = 1; j <= ch->n; j++)
+    for (int a = 0; a < ch->np; a++) f[3 * j + a] = -200 * s[3 * j + a] - 0.5 * sd[3 * j + a];
+}
+
+/* 2b. Direct dynamics in vacuum, passive ball joints (k 2, c 0.05) and
+ *     spring-damper prismatic dofs, from the gait's bent, stretched and moving
+ *     state at t = 0 with the head launched: the chain moves freely (the
+ *     prismatic coordinates change by more than 1 mm) and conserves P and H
+ *     to 1e-8 relative over 2 s at dt = 0.002. */
+static void test_direct_momentum(void **state) {
+  (void)state;
+  for (int i = 0; i < 2; i++) {
+    an_config c = vacuum_gait(i);
+    c.body.stiffness = 2;
+    c.body.damping = 0.05;
+    an_chain *ch = tc_chain(&c, 12, jkind[i]);
+    an_chain_data *cd = an_chain_data_create(ch);
+    cd->mode = AN_CHAIN_TORQUE;
+    cd->torque_fn = an_chain_torque_passive;
+    cd->force_fn = spring_force;
+    an_chain_reset(ch, cd);
+    double P0[3], H0[3], P[3], H[3], s0[39], dP = 0, dH = 0, ds = 0;
+    memcpy(s0, cd->s, sizeof s0);
+    an_chain_momentum(ch, cd, P0, H0);
+    for (int k = 1; k <= 1000; k++) {
+      assert_int_equal(an_chain_step(ch, cd, 0.002), AN_OK);
+      an_chain_momentum(ch, cd, P, H);
+      dP = fmax(dP, tu_dist3(P, P0) / tu_norm3(P0));
+      dH = fmax(dH, tu_dist3(H, H0) / tu_norm3(H0));
+      for (int a = 3; a < 39; a++) ds = fmax(ds, fabs(cd->s[a] - s0[a]));
+    }
+    print_message("%s, direct, passive: P %.2e H %.2e over 2 s (prismatic moved %.3g m)\n",
+                  jname[i], dP, dH, ds);
+    assert_true(dP < 1e-8 && dH < 1e-8 && ds > 1e-3);
+    an_chain_data_free(cd);
+    an_chain_free(ch);
+  }
+}
+
 /* The state of the prescribed data ci in cf, in torque mode, with ci's prismatic forces. */
 static void copy_to_torque(const an_chain *ch, const an_chain_data *ci, an_chain_data *cf) {
   cf->mode = AN_CHAIN_TORQUE;
@@ -454,6 +497,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_zero_strain),
       cmocka_unit_test(test_momentum),
+      cmocka_unit_test(test_direct_momentum),
       cmocka_unit_test(test_inverse_direct_algebra),
       cmocka_unit_test(test_replay_torques_forces),
       cmocka_unit_test(test_convergence),
