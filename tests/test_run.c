@@ -249,7 +249,9 @@ static void test_busy_outdir(void **state) {
   spit(in_dir(f, "empty.yaml", cfg), "");
   in_dir(f, "out", out);
   path_join(tmp, out, ".head.csv.tmp");
-  const char *argv[] = {"run", cfg, "-o", out, "--quiet", "--set", "numerics.t_end=30", NULL};
+  /* long enough never to end by itself before the second run tries (a loaded
+   * machine): it is stopped by SIGTERM once the second one was refused */
+  const char *argv[] = {"run", cfg, "-o", out, "--quiet", "--set", "numerics.t_end=100000", NULL};
   pid_t pid = spawn_run(f, argv, 0);
   wait_growth(pid, tmp, 1000);
   const char *extra[] = {"--quiet", "--set", "numerics.nodes=41", "--set", "numerics.t_end=1", NULL};
@@ -257,7 +259,8 @@ static void test_busy_outdir(void **state) {
   assert_int_equal(r.status, 2);
   if (!strstr(r.err, "another run")) fail_msg("stderr: %s", r.err);
   result_free(&r);
-  assert_int_equal(wait_exit(pid), 0);
+  assert_int_equal(kill(pid, SIGTERM), 0);
+  assert_int_equal(wait_exit(pid), 1); /* interrupted, files complete */
   csv fl;
   csv_load(path_join(p, out, "fields.csv"), &fl);
   double tprev = -1;
