@@ -166,6 +166,10 @@ typedef struct an_config {
     double frames;   /* frames per second of simulated time for the viewer; 0: none */
     int format;      /* the run files: 0 csv, 1 hdf5 (one run.h5) */
   } output;
+  struct {
+    int on;          /* 1 when tow.velocity is given: the head is towed */
+    double velocity[3]; /* the head's constant velocity [m/s], earth frame */
+  } tow;
   /* What the loader noted (owned; an_config_copy copies them, an_config_free frees them). */
   int nwarnings;      /* results likely wrong, or input set aside: one line each, */
   char **warnings;    /* "KEY: ..." (summary.json's warnings, printed on stderr) */

@@ -81,6 +81,9 @@ typedef struct an_data {
   int nshape;       /* body shapes computed */
   double dt_last;   /* last step size */
   struct an_work *work; /* private workspace (src/engine/engine.h) */
+  /* towed runs (tow.velocity), after an_fields: the wrench the tow applies to
+   * the head, earth frame, force then torque about the head point; else 0 */
+  double tow[6];
 } an_data;
 
 an_data *an_data_create(const an_model *m);

@@ -144,6 +144,9 @@ static const key_spec output_keys[] = {
     {"frames", V_NUMBER, OFF(output.frames), 1, R_NONNEG, 0, NULL, 0},
     {"format", V_CHOICE, 0, COUNT(format_names), R_ANY, C_FORMAT, format_names, 0},
 };
+static const key_spec tow_keys[] = {
+    {"velocity", V_VECTOR, OFF(tow.velocity), 3, R_ANY, 0, NULL, 0},
+};
 
 static const section_spec sections[] = {
     {"body", body_keys, COUNT(body_keys)},
@@ -152,6 +155,7 @@ static const section_spec sections[] = {
     {"initial", initial_keys, COUNT(initial_keys)},
     {"numerics", numerics_keys, COUNT(numerics_keys)},
     {"output", output_keys, COUNT(output_keys)},
+    {"tow", tow_keys, COUNT(tow_keys)},
 };
 /* read_section lists a section's names in an array of MAX_KEYS */
 _Static_assert(COUNT(body_keys) <= MAX_KEYS && COUNT(fluid_keys) <= MAX_KEYS &&
@@ -607,6 +611,11 @@ static int interpret(an_config *cfg, const node *root, ctx *c) {
     }
     if (read_section(cfg, s, v, c)) return -1;
   }
+  const node *tow = cfg_lookup(root, "tow", "velocity");
+  cfg->tow.on = tow != NULL;
+  if (tow && cfg->body.discretization == AN_DISCRETE)
+    return cfg_fail(c, tow, "tow.velocity",
+                    "towed runs are continuous only (body.discretization: discrete)");
   if (cross_checks(cfg, root, c)) return -1;
   return normalise_orientation(cfg, root, c);
 }
@@ -759,6 +768,7 @@ static void write_key(const an_config *cfg, const key_spec *k, FILE *f) {
 int an_config_write_yaml(const an_config *cfg, FILE *f) {
   fputs("# anguilla resolved configuration\n", f);
   for (int s = 0; s < COUNT(sections); s++) {
+    if (sections[s].keys == tow_keys && !cfg->tow.on) continue; /* not towed */
     fprintf(f, "%s:\n", sections[s].name);
     for (int k = 0; k < sections[s].nkeys; k++) write_key(cfg, &sections[s].keys[k], f);
   }

@@ -181,10 +181,12 @@ const struct an_shape *an_shape_at(const an_model *m, an_work *wk, double t, int
 /* head.c */
 void an_wrench_densities(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                          const double acc[6], double *out);
+void an_head_rhs(const an_model *m, const struct an_shape *s, const an_headvel *hv,
+                 double *out, double F[6]);
 int an_head_solve(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                   double *out, double acc[6]);
 /* torque.c */
 void an_torque_loop(const an_model *m, an_work *wk, const struct an_shape *s,
-                    const an_headvel *hv, const double acc[6]);
+                    const an_headvel *hv, const double acc[6], const double *tow);
 
 #endif

@@ -23,7 +23,8 @@ an_status an_head_acceleration(const an_model *m, an_data *d) {
   double R[9], acc[6];
   an_headvel hv;
   const struct an_shape *s = current(m, d, R, &hv);
-  if (!an_head_solve(m, s, &hv, d->work->out, acc))
+  if (m->cfg.tow.on) memset(acc, 0, sizeof acc); /* towed: the head does not accelerate */
+  else if (!an_head_solve(m, s, &hv, d->work->out, acc))
     return d->status = AN_ERR_SINGULAR;
   d->nfirst++;
   an_mulv(R, acc, d->a_o);
@@ -41,17 +42,28 @@ void an_inertia(const an_model *m, an_data *d, double II[36]) {
 }
 
 /* Both space loops at the current state: kinematic fields (earth frame), n and
- * M (section frame) with their X-derivatives, and the tail residuals. */
+ * M (section frame) with their X-derivatives, and the tail residuals; towed,
+ * the head's acceleration is 0 and d->tow the wrench that keeps it so. */
 an_status an_fields(const an_model *m, an_data *d) {
   an_work *wk = d->work;
   double R[9], acc[6];
   an_headvel hv;
   const struct an_shape *s = current(m, d, R, &hv);
-  if (!an_head_solve(m, s, &hv, wk->out, acc)) return d->status = AN_ERR_SINGULAR;
+  double tow[6];
+  if (m->cfg.tow.on) { /* the head's balance with acc = 0: the tow takes the rest */
+    an_head_rhs(m, s, &hv, wk->out, tow);
+    for (int k = 0; k < 6; k++) {
+      tow[k] = -tow[k];
+      acc[k] = 0;
+    }
+    an_mulv(R, tow, d->tow);
+    an_mulv(R, tow + 3, d->tow + 3);
+  } else if (!an_head_solve(m, s, &hv, wk->out, acc))
+    return d->status = AN_ERR_SINGULAR;
   d->nfirst++;
   an_mulv(R, acc, d->a_o);
   an_mulv(R, acc + 3, d->dw_o);
-  an_torque_loop(m, wk, s, &hv, acc);
+  an_torque_loop(m, wk, s, &hv, acc, m->cfg.tow.on ? tow : NULL);
   an_gait_eval(m, wk, d->t, wk->K, wk->Kd, wk->Kdd);
   double nmax = 0, Mmax = 0;
   const int P = m->npoint;

@@ -125,17 +125,26 @@ void an_wrench_densities(const an_model *m, const struct an_shape *s, const an_h
   else densities(m, s, hv, acc, 1, 0, out);
 }
 
+/* Right side of eq. 61, F = F_dl - F_e at the head velocity and zero head
+ * acceleration (eqs. 55-58), head frame.  out: 6 x npoint scratch. */
+void an_head_rhs(const an_model *m, const struct an_shape *s, const an_headvel *hv,
+                 double *out, double F[6]) {
+  if (m->priv->strain) densities(m, s, hv, NULL, 0, 1, out);
+  else densities(m, s, hv, NULL, 0, 0, out);
+  /* F_dl(0) - F_e(0) = [f_d,head; 0] (eqs. 57-58), t1o = e1 in F_o */
+  F[0] = an_fluid_head_drag(m, hv->vr[0]);
+  for (int k = 1; k < 6; k++) F[k] = 0;
+  const int P = m->npoint;
+  for (int k = 0; k < 6; k++) F[k] += an_sum4(out + (size_t)k * P, P);
+}
+
 /* Head acceleration acc = [rddot_o; omegadot_o] in F_o (eq. 61); 0 if II is
  * not positive definite.  out: 6 x npoint scratch. */
 int an_head_solve(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                   double *out, double acc[6]) {
   if (!s->spd) return 0;
-  if (m->priv->strain) densities(m, s, hv, NULL, 0, 1, out);
-  else densities(m, s, hv, NULL, 0, 0, out);
-  /* F_dl(0) - F_e(0) = [f_d,head; 0] (eqs. 57-58), t1o = e1 in F_o */
-  double F[6] = {an_fluid_head_drag(m, hv->vr[0]), 0, 0, 0, 0, 0};
-  const int P = m->npoint;
-  for (int k = 0; k < 6; k++) F[k] += an_sum4(out + (size_t)k * P, P);
+  double F[6];
+  an_head_rhs(m, s, hv, out, F);
   an_chol_solve(6, s->Lc, F, acc);
   return 1;
 }

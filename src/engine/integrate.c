@@ -124,11 +124,25 @@ static an_status dopri_step(const an_model *m, an_data *d, double t_stop) {
   return AN_OK;
 }
 
+/* Towed (tow.velocity): a step of dt (never past t_stop or a breakpoint) of
+ * the head moving at the tow's velocity from its initial place, its
+ * orientation and velocities kept. */
+static an_status tow_step(const an_model *m, an_data *d, double t_stop) {
+  double te = step_end(m, d->t, m->cfg.numerics.dt, t_stop);
+  for (int k = 0; k < 3; k++)
+    d->r_o[k] = m->cfg.initial.position[k] + m->cfg.tow.velocity[k] * te;
+  d->dt_last = te - d->t;
+  d->t = te;
+  return AN_OK;
+}
+
 /* One time step of the head dynamics, never past t_stop. */
 an_status an_step(const an_model *m, an_data *d, double t_stop) {
   if (!(t_stop > d->t)) return AN_OK;
   an_status st;
-  if (m->cfg.numerics.integrator == AN_INT_DOPRI5)
+  if (m->cfg.tow.on)
+    st = tow_step(m, d, t_stop);
+  else if (m->cfg.numerics.integrator == AN_INT_DOPRI5)
     st = dopri_step(m, d, t_stop);
   else
     st = rk4_step(m, d, step_end(m, d->t, m->cfg.numerics.dt, t_stop));

@@ -142,6 +142,11 @@ void an_reset(const an_model *m, an_data *d) {
   an_quat_normalize(d->q_o);
   memcpy(d->v_o, c->initial.velocity, sizeof d->v_o);
   memcpy(d->w_o, c->initial.angular_velocity, sizeof d->w_o);
+  if (c->tow.on) { /* towed: the tow's velocity, no spin */
+    memcpy(d->v_o, c->tow.velocity, sizeof d->v_o);
+    memset(d->w_o, 0, sizeof d->w_o);
+  }
+  memset(d->tow, 0, sizeof d->tow);
   memset(d->a_o, 0, sizeof d->a_o);
   memset(d->dw_o, 0, sizeof d->dw_o);
   d->status = AN_OK;

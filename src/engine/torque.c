@@ -18,9 +18,10 @@ static void interval(const an_model *m, int i, const double *f, double *y) {
 }
 
 /* n and C along X in the head frame into wk->np, wk->Cp; n' and C' into
- * wk->nd, wk->tau (tau is overwritten by C'). */
+ * wk->nd, wk->tau (tau is overwritten by C').  tow (head frame, NULL: none):
+ * the wrench a tow applies at the head, which n(0), C(0) then carry. */
 void an_torque_loop(const an_model *m, an_work *wk, const struct an_shape *s,
-                    const an_headvel *hv, const double acc[6]) {
+                    const an_headvel *hv, const double acc[6], const double *tow) {
   an_wrench_densities(m, s, hv, acc, wk->out);
   const int P = m->npoint;
   for (int p = 0; p < P; p++)
@@ -33,6 +34,11 @@ void an_torque_loop(const an_model *m, an_work *wk, const struct an_shape *s,
   n[0] = an_fluid_head_drag(m, hv->vr[0]) - m->Cm_head * acc[0];
   n[1] = n[2] = 0;
   C[0] = C[1] = C[2] = 0;
+  if (tow)
+    for (int k = 0; k < 3; k++) {
+      n[k] += tow[k];
+      C[k] = tow[3 + k];
+    }
   int nint = m->nnode - 1;
   /* n' = f_drag' - (rho A + c_lm) rddot (eq. 63) */
   for (int i = 0; i < nint; i++) interval(m, i, nd, n);

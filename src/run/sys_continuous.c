@@ -8,10 +8,14 @@
 #include "engine.h"
 #include "system.h"
 
-static const char *const HEAD_COLS[] = {
-    "t",  "x",  "y",  "z",  "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz",
-    "Px", "Py", "Pz", "Hx", "Hy", "Hz", "ax", "ay", "az", "dwx", "dwy", "dwz",
-    "closure_force", "closure_torque"};
+#define HEAD_BASE                                                                       \
+  "t", "x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz", "Px", "Py", \
+      "Pz", "Hx", "Hy", "Hz", "ax", "ay", "az", "dwx", "dwy", "dwz", "closure_force",         \
+      "closure_torque"
+static const char *const HEAD_COLS[] = {HEAD_BASE};
+/* towed runs (tow.velocity) append the tow's wrench on the head (an_data.tow) */
+static const char *const HEAD_TOW_COLS[] = {HEAD_BASE, "tow_fx", "tow_fy", "tow_fz",
+                                            "tow_mx", "tow_my", "tow_mz"};
 static const char *const TORQUE_COLS[] = {"t", "X", "M1", "M2", "M3", "n1", "n2", "n3", "probe"};
 static const char *const FIELDS_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "qx", "qy",
                                           "qz", "vx", "vy", "vz", "wx", "wy", "wz", "n1",
@@ -41,8 +45,9 @@ static void put(double **p, const double *x, int n) {
 /* The columns of the continuous run's tables. */
 static void layout(const an_system *s, an_run_layout *lay) {
   memset(lay, 0, sizeof *lay);
-  lay->ncol[AN_TAB_HEAD] = NCOL(HEAD_COLS);
-  lay->col[AN_TAB_HEAD] = HEAD_COLS;
+  int tow = s->cfg->tow.on;
+  lay->ncol[AN_TAB_HEAD] = tow ? NCOL(HEAD_TOW_COLS) : NCOL(HEAD_COLS);
+  lay->col[AN_TAB_HEAD] = tow ? HEAD_TOW_COLS : HEAD_COLS;
   lay->ncol[AN_TAB_TORQUE] = NCOL(TORQUE_COLS);
   lay->col[AN_TAB_TORQUE] = TORQUE_COLS;
   lay->ncol[AN_TAB_FIELDS] = NCOL(FIELDS_COLS);
@@ -135,6 +140,7 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
     put(&r, d->dw_o, 3);
     put(&r, &d->closure_force, 1);
     put(&r, &d->closure_torque, 1);
+    if (cf->tow.on) put(&r, d->tow, 6);
     if (k->rows(k, AN_TAB_HEAD, 1, s->row, err, n)) return -1;
     for (int j = 0; j < cf->output.nprobes; j++) {
       double nn[3], M[3], X = cf->output.probes[j];
