@@ -521,7 +521,7 @@ static const bad_case bad_cases[] = {
     BAD("body:\n  profile: round\n",
         ":2:12: body.profile: expected one of 'paper2006', 'table', 'ellipsoid', got 'round'"),
     BAD("fluid:\n  model: water\n",
-        ":2:10: fluid.model: expected one of 'vacuum', 'morison', got 'water'"),
+        ":2:10: fluid.model: expected one of 'vacuum', 'morison', 'lighthill', got 'water'"),
     BAD("gait:\n  type: swimming\n",
         ":2:9: gait.type: expected one of 'propulsion', 'turning', 'submergence', 'spiral'"),
     BAD("numerics:\n  integrator: euler\n",

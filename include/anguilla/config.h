@@ -18,7 +18,9 @@ typedef enum {
   AN_PROFILE_TABLE = 1,     /* rows X, b, c interpolated */
   AN_PROFILE_ELLIPSOID = 2  /* semi-axes L/2, semi_axes[0], semi_axes[1] (a check case) */
 } an_profile_kind;
-typedef enum { AN_FLUID_VACUUM = 0, AN_FLUID_MORISON = 1 } an_fluid_kind;
+/* vacuum; the seed's Morison slices; the reactive (Lighthill) slices plus the
+ * seed's drag (docs/model.md "The reactive fluid model") */
+typedef enum { AN_FLUID_VACUUM = 0, AN_FLUID_MORISON = 1, AN_FLUID_LIGHTHILL = 2 } an_fluid_kind;
 typedef enum {
   AN_GAIT_PROPULSION = 0, /* eqs. 67-69 */
   AN_GAIT_TURNING = 1,    /* section IX.C: K3 offset through h_o */

@@ -108,6 +108,12 @@ an_status an_step(const an_model *m, an_data *d, double t_stop);
 an_status an_advance(const an_model *m, an_data *d, double t_target);
 /* Linear and angular momentum (about O) of the body, fluid excluded, earth frame. */
 void an_momentum(const an_model *m, an_data *d, double P[3], double H[3]);
+/* The fluid's impulse under strip theory: P = int R C V dX, H about O (plus the
+ * roll impulses J Omega1 t1), its kinetic energy E, and Lighthill's trailing-edge
+ * wrench tail = [F_L; C_L] (torque about the tail point), earth frame; the body's
+ * kinetic energy into *Eb (may be NULL).  docs/model.md "The reactive fluid model". */
+void an_fluid_momentum(const an_model *m, an_data *d, double P[3], double H[3], double *E,
+                       double tail[6], double *Eb);
 /* The curvature law at (X, t): K_d, Kdot_d, Kddot_d (section frame). */
 void an_curvature(const an_model *m, double X, double t, double K[3],
                   double Kdot[3], double Kddot[3]);

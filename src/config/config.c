@@ -62,7 +62,7 @@ typedef struct {
 
 /* index = an_profile_kind; "table" is said by body.table itself */
 static const char *const profile_names[] = {"paper2006", "table", "ellipsoid"};
-static const char *const fluid_names[] = {"vacuum", "morison"};
+static const char *const fluid_names[] = {"vacuum", "morison", "lighthill"};
 static const char *const gait_names[] = {"propulsion", "turning", "submergence", "spiral",
                                          "table", "wave"};
 static const char *const integrator_names[] = {"rk4", "dopri5"};
@@ -616,6 +616,10 @@ static int interpret(an_config *cfg, const node *root, ctx *c) {
   if (tow && cfg->body.discretization == AN_DISCRETE)
     return cfg_fail(c, tow, "tow.velocity",
                     "towed runs are continuous only (body.discretization: discrete)");
+  const node *fm = cfg_lookup(root, "fluid", "model");
+  if (cfg->fluid.model == AN_FLUID_LIGHTHILL && cfg->body.discretization == AN_DISCRETE)
+    return cfg_fail(c, fm, "fluid.model",
+                    "'lighthill' is continuous only (body.discretization: discrete)");
   if (cross_checks(cfg, root, c)) return -1;
   return normalise_orientation(cfg, root, c);
 }

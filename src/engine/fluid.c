@@ -15,7 +15,7 @@ static double ellipse_perimeter(double b, double c) {
  * IX.A; C_ld1 with the perimeter of the Appendix), and the head's (eq. 16). */
 void an_fluid_coefficients(an_model *m) {
   const an_config *cfg = &m->cfg;
-  int on = cfg->fluid.model == AN_FLUID_MORISON;
+  int on = cfg->fluid.model != AN_FLUID_VACUUM; /* lighthill: the same coefficients */
   double rf = cfg->fluid.density;
   const double *C = cfg->fluid.C;
   m->fluid_on = on;

@@ -174,6 +174,50 @@ void an_momentum(const an_model *m, an_data *d, double P[3], double H[3]) {
   for (int k = 0; k < 3; k++) H[k] = rP[k] + Hr[k];
 }
 
+/* The water's share under the strip theory of the slices (any fluid model
+ * but vacuum): P = int R C V dX, H = int (r x R C V + R J Omega1 e1) dX
+ * about O, E = int e dX, and tail = Lighthill's trailing-edge wrench [F_L;
+ * C_L] (torque about the tail point), all earth frame.  Body kinetic energy
+ * into *Eb (may be NULL). */
+void an_fluid_momentum(const an_model *m, an_data *d, double P[3], double H[3], double *E,
+                       double tail[6], double *Eb) {
+  double R[9];
+  an_headvel hv;
+  const struct an_shape *s = current(m, d, R, &hv);
+  double Ph[3] = {0, 0, 0}, Hh[3] = {0, 0, 0}, e = 0, eb = 0;
+  const int np = m->npoint;
+  for (int p = 0; p < np; p++) {
+    double G[3], Hf[3], v[7], Q[9], r[3], sw[3], su[3], rp[3];
+    an_lighthill_flux(m, s, &hv, p, G, Hf, v);
+    an_shape_point(s, np, p, Q, r, sw, su, NULL, NULL);
+    an_cross(r, v, rp);
+    for (int k = 0; k < 3; k++) {
+      Ph[k] += m->W[p] * v[k];
+      Hh[k] += m->W[p] * (rp[k] + v[3 + k]);
+    }
+    e += m->W[p] * v[6];
+    double om[3], rd[3], wr[3], Ws[3];
+    for (int k = 0; k < 3; k++) om[k] = hv.w[k] + sw[k];
+    an_cross(hv.w, r, wr);
+    for (int k = 0; k < 3; k++) rd[k] = hv.v[k] + wr[k] + su[k];
+    an_mulvT(Q, om, Ws);
+    double kin = m->rhoA[p] * an_dot(rd, rd);
+    for (int k = 0; k < 3; k++) kin += m->rhoJ[3 * p + k] * Ws[k] * Ws[k];
+    eb += 0.5 * m->W[p] * kin;
+    if (p == np - 1) {
+      an_mulv(R, G, tail);
+      an_mulv(R, Hf, tail + 3);
+    }
+  }
+  an_mulv(R, Ph, P);
+  double Hr[3], rP[3];
+  an_mulv(R, Hh, Hr);
+  an_cross(d->r_o, P, rP);
+  for (int k = 0; k < 3; k++) H[k] = rP[k] + Hr[k];
+  *E = e;
+  if (Eb) *Eb = eb;
+}
+
 /* n and M at X by cubic Hermite interpolation on node values and X-derivatives. */
 void an_probe(const an_model *m, const an_data *d, double X, double n[3], double M[3]) {
   int lo = 0, hi = m->nnode - 1;

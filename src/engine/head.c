@@ -23,7 +23,8 @@
  * vectorises it. */
 static inline __attribute__((always_inline)) void
 densities(const an_model *restrict m, const struct an_shape *restrict s, const an_headvel *hv,
-          const double *acc, const int with_acc, const int strain, double *restrict out) {
+          const double *acc, const int with_acc, const int strain, const int lh,
+          double *restrict out) {
   const int P = m->npoint;
   const double *restrict S = s->S, *restrict C = m->priv->pc;
   const double v0 = hv->vr[0], v1 = hv->vr[1], v2 = hv->vr[2]; /* relative to the water */
@@ -94,14 +95,22 @@ densities(const an_model *restrict m, const struct an_shape *restrict s, const a
     const double Vv[3] = {V0, V1, V2};
     an_drag_density(Cl, strain ? th * CAD[p] : CAD[p], Vv, W0, fd, &cd1);
     const double rA = CRA[p], J1 = CJ1[p], J2 = CJ2[p], J3 = CJ3[p];
-    const double fs0 = fd[0] - rA * G0;
-    const double fs1 = fd[1] - (rA + cm2) * G1;
-    const double fs2 = fd[2] - (rA + cm3) * G2;
+    double fs0 = fd[0] - rA * G0;
+    double fs1 = fd[1] - (rA + cm2) * G1;
+    double fs2 = fd[2] - (rA + cm3) * G2;
     /* omega x (rho J omega), section frame */
     const double JW0 = J1 * W0, JW1 = J2 * W1, JW2 = J3 * W2;
     double ts0 = cd1 - (J1 + cam) * A0 - (W1 * JW2 - W2 * JW1);
     double ts1 = -J2 * A1 - (W2 * JW0 - W0 * JW2);
     double ts2 = -J3 * A2 - (W0 * JW1 - W1 * JW0);
+    if (lh) { /* reactive bias: C (Omega x V) - Omega x (C V); -Omega x (J W0 e1) - V x (C V) */
+      fs0 += cm2 * W2 * V1 - cm3 * W1 * V2;
+      fs1 += cm2 * W2 * V0 + (cm3 - cm2) * W0 * V2;
+      fs2 += -cm3 * W1 * V0 + (cm3 - cm2) * W0 * V1;
+      ts0 -= (cm3 - cm2) * V1 * V2;
+      ts1 += -cam * W0 * W2 + cm3 * V0 * V2;
+      ts2 += cam * W0 * W1 - cm2 * V0 * V1;
+    }
     double wt = 1.0;
     if (!with_acc) { /* moment at the head: r_e x f + tau */
       ts0 += py * fs2 - pz * fs1;
@@ -118,24 +127,81 @@ densities(const an_model *restrict m, const struct an_shape *restrict s, const a
   }
 }
 
+/* The densities for model m's fluid and kinematics (head.c's kernel, its
+ * variants chosen once). */
+static void densities_of(const an_model *m, const struct an_shape *s, const an_headvel *hv,
+                         const double *acc, double *out) {
+  const int lh = m->cfg.fluid.model == AN_FLUID_LIGHTHILL, st = m->priv->strain;
+  if (acc) {
+    if (lh) st ? densities(m, s, hv, acc, 1, 1, 1, out) : densities(m, s, hv, acc, 1, 0, 1, out);
+    else st ? densities(m, s, hv, acc, 1, 1, 0, out) : densities(m, s, hv, acc, 1, 0, 0, out);
+  } else {
+    if (lh) st ? densities(m, s, hv, NULL, 0, 1, 1, out) : densities(m, s, hv, NULL, 0, 0, 1, out);
+    else st ? densities(m, s, hv, NULL, 0, 1, 0, out) : densities(m, s, hv, NULL, 0, 0, 0, out);
+  }
+}
+
 /* The densities of the second loop ([n'; tau], head frame, SoA 6 x npoint). */
 void an_wrench_densities(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                          const double acc[6], double *out) {
-  if (m->priv->strain) densities(m, s, hv, acc, 1, 1, out);
-  else densities(m, s, hv, acc, 1, 0, out);
+  densities_of(m, s, hv, acc, out);
+}
+
+/* Lighthill's local fluxes at point p (head frame): G = V1 C V - e e1 and
+ * H = V1 J Omega1 e1 (section frame, V1 the axial velocity relative to the
+ * water, e = 1/2 V . C V + 1/2 J Omega1^2), the slice momentum and energy
+ * carried past X by the body's sliding; at X = L, the trailing-edge wrench.
+ * With v (7, may be NULL): the slice's impulse C V and roll impulse J Omega1
+ * e1 (head frame) and its energy e. */
+void an_lighthill_flux(const an_model *m, const struct an_shape *s, const an_headvel *hv, int p,
+                       double G[3], double H[3], double *v) {
+  const int P = m->npoint;
+  double Q[9], r[3], w[3], u[3], wr[3], rd[3], V[3], W[3], om[3];
+  an_shape_point(s, P, p, Q, r, w, u, NULL, NULL);
+  an_cross(hv->w, r, wr);
+  for (int k = 0; k < 3; k++) {
+    rd[k] = hv->vr[k] + wr[k] + u[k];
+    om[k] = hv->w[k] + w[k];
+  }
+  an_mulvT(Q, rd, V);
+  an_mulvT(Q, om, W);
+  const double *C = m->priv->pc;
+  const double th = m->priv->strain ? 1.0 + s->S[(size_t)AN_S_GM * P + p] : 1.0;
+  const double m2 = th * C[(size_t)AN_C_LM2 * P + p], m3 = th * C[(size_t)AN_C_LM3 * P + p];
+  const double J = th * C[(size_t)AN_C_AM1 * P + p];
+  const double e = 0.5 * (m2 * V[1] * V[1] + m3 * V[2] * V[2] + J * W[0] * W[0]);
+  const double Gs[3] = {-e, V[0] * m2 * V[1], V[0] * m3 * V[2]}, Hs[3] = {V[0] * J * W[0], 0, 0};
+  an_mulv(Q, Gs, G);
+  an_mulv(Q, Hs, H);
+  if (v) {
+    const double Ps[3] = {0, m2 * V[1], m3 * V[2]}, Ss[3] = {J * W[0], 0, 0};
+    an_mulv(Q, Ps, v);
+    an_mulv(Q, Ss, v + 3);
+    v[6] = e;
+  }
 }
 
 /* Right side of eq. 61, F = F_dl - F_e at the head velocity and zero head
- * acceleration (eqs. 55-58), head frame.  out: 6 x npoint scratch. */
+ * acceleration (eqs. 55-58), head frame; with the lighthill fluid, plus the
+ * trailing-edge wrench carried to the head.  out: 6 x npoint scratch. */
 void an_head_rhs(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                  double *out, double F[6]) {
-  if (m->priv->strain) densities(m, s, hv, NULL, 0, 1, out);
-  else densities(m, s, hv, NULL, 0, 0, out);
+  densities_of(m, s, hv, NULL, out);
   /* F_dl(0) - F_e(0) = [f_d,head; 0] (eqs. 57-58), t1o = e1 in F_o */
   F[0] = an_fluid_head_drag(m, hv->vr[0]);
   for (int k = 1; k < 6; k++) F[k] = 0;
   const int P = m->npoint;
   for (int k = 0; k < 6; k++) F[k] += an_sum4(out + (size_t)k * P, P);
+  if (m->cfg.fluid.model == AN_FLUID_LIGHTHILL) {
+    double G[3], H[3], Q[9], r[3], rG[3];
+    an_lighthill_flux(m, s, hv, P - 1, G, H, NULL);
+    an_shape_point(s, P, P - 1, Q, r, NULL, NULL, NULL, NULL);
+    an_cross(r, G, rG);
+    for (int k = 0; k < 3; k++) {
+      F[k] += G[k];
+      F[3 + k] += rG[k] + H[k];
+    }
+  }
 }
 
 /* Head acceleration acc = [rddot_o; omegadot_o] in F_o (eq. 61); 0 if II is

@@ -1,7 +1,8 @@
 /* Second space loop: with the head acceleration known, the internal force n
  * (eq. 63) and the control torque C = R M (eq. 64, second row of eq. 42 as
  * corrected in SEED-NOTES) integrated forward from the head (eq. 44, 66).
- * n(L) = 0 and M(L) = 0 (eq. 45) are then the check. */
+ * n(L) = 0 and M(L) = 0 (eq. 45) are then the check; with the lighthill
+ * fluid, once the local fluxes are added. */
 #include "engine.h"
 
 /* y along interval i from its density f (npoint x 3 per unit X). */
@@ -15,6 +16,41 @@ static void interval(const an_model *m, int i, const double *f, double *y) {
     g[2][k] = h[2] * f[3 * p1 + k];
   }
   an_quad(g[0], g[1], g[2], y + 3 * p0, y + 3 * pm, y + 3 * p1);
+}
+
+/* Add d/dX of f (npoint x 3, at the points X) to df: the three-point
+ * derivative of the quadratic through each point and its neighbours
+ * (one-sided at the ends). */
+static void add_ddx(const double *X, int P, const double *f, double *df) {
+  for (int p = 0; p < P; p++) {
+    int i = p == 0 ? 1 : (p == P - 1 ? P - 2 : p); /* the middle of the stencil */
+    double x0 = X[i - 1], x1 = X[i], x2 = X[i + 1], x = X[p];
+    /* derivatives at x of the Lagrange basis on x0, x1, x2 */
+    double l0 = ((x - x1) + (x - x2)) / ((x0 - x1) * (x0 - x2));
+    double l1 = ((x - x0) + (x - x2)) / ((x1 - x0) * (x1 - x2));
+    double l2 = ((x - x0) + (x - x1)) / ((x2 - x0) * (x2 - x1));
+    for (int k = 0; k < 3; k++)
+      df[3 * p + k] += l0 * f[3 * (i - 1) + k] + l1 * f[3 * i + k] + l2 * f[3 * (i + 1) + k];
+  }
+}
+
+/* The lighthill fluid: the physical n, C are the integrated ones plus the
+ * local fluxes G, H (docs/model.md "The reactive fluid model"), and so are
+ * their X-derivatives (by add_ddx).  scratch: 6 x npoint. */
+static void add_fluxes(const an_model *m, an_work *wk, const struct an_shape *s,
+                       const an_headvel *hv, double *scratch) {
+  const int P = m->npoint;
+  double *G = scratch, *H = scratch + 3 * (size_t)P;
+  for (int p = 0; p < P; p++) {
+    an_lighthill_flux(m, s, hv, p, G + 3 * p, H + 3 * p, NULL);
+    for (int k = 0; k < 3; k++) {
+      wk->np[3 * p + k] += G[3 * p + k];
+      wk->Cp[3 * p + k] += H[3 * p + k];
+    }
+  }
+  if (P < 3) return;
+  add_ddx(m->X, P, G, wk->nd);
+  add_ddx(m->X, P, H, wk->tau);
 }
 
 /* n and C along X in the head frame into wk->np, wk->Cp; n' and C' into
@@ -60,4 +96,5 @@ void an_torque_loop(const an_model *m, an_work *wk, const struct an_shape *s,
     for (int k = 0; k < 3; k++) Cd[3 * p + k] -= tn[k];
   }
   for (int i = 0; i < nint; i++) interval(m, i, Cd, C);
+  if (m->cfg.fluid.model == AN_FLUID_LIGHTHILL) add_fluxes(m, wk, s, hv, wk->out);
 }
