@@ -201,6 +201,110 @@ static void test_closure(void **state) {
   }
 }
 
+/* c = a x b */
+static void cross3(const double a[3], const double b[3], double c[3]) {
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* The ideal fluid on a body whose nose closes to a point and whose tail has a
+ * finite span (table: b, c = 0 at X = 0, 0.1 and 0.05 m at 0.3 m, 0.06 and
+ * 0.03 m at the tail X = 2 m), towed at U head first, N = 81. */
+static an_config finite_tail(double U, double table[9]) {
+  an_config c = ideal(AN_FLUID_LIGHTHILL, 0.1, 0.05);
+  const double t[9] = {0, 0, 0, 0.3, 0.1, 0.05, 2.0, 0.06, 0.03};
+  memcpy(table, t, sizeof t);
+  c.body.profile = AN_PROFILE_TABLE;
+  c.body.ntable = 3;
+  c.body.table = table;
+  c.tow.on = 1;
+  c.tow.velocity[0] = -U;
+  c.numerics.nodes = 81;
+  return c;
+}
+
+/* 6. With a tail of finite span the total impulse changes by exactly the
+ *    trailing-edge flux: d/dt (P_b + P_f) = F_tow + F_L and d/dt (H_b + H_f)
+ *    = M_tow + r_o x F_tow + r_L x F_L + C_L (central differences in t). */
+static void test_tail_flux_balance(void **state) {
+  (void)state;
+  double tab[9];
+  an_config c = finite_tail(0.4, tab);
+  an_model *m = tu_model(&c);
+  an_data *d = an_data_create(m);
+  const double h = 1e-4;
+  double wf = 0, wm = 0, sf = 0, sm = 0, sl = 0;
+  for (int k = 1; k <= 6; k++) {
+    double t = 0.43 * k, Pm[3], Hm[3], Pp[3], Hp[3], E;
+    an_reset(m, d);
+    assert_int_equal(an_advance(m, d, t - h), AN_OK);
+    totals(m, d, Pm, Hm, &E);
+    assert_int_equal(an_advance(m, d, t + h), AN_OK);
+    totals(m, d, Pp, Hp, &E);
+    an_reset(m, d);
+    assert_int_equal(an_advance(m, d, t), AN_OK);
+    assert_int_equal(an_fields(m, d), AN_OK);
+    double Pf[3], Hf[3], Ef, tail[6], rF[3], rL[3];
+    an_fluid_momentum(m, d, Pf, Hf, &Ef, tail, NULL);
+    cross3(d->r_o, d->tow, rF);
+    cross3(d->r + 3 * (m->nnode - 1), tail, rL);
+    for (int i = 0; i < 3; i++) {
+      double dP = (Pp[i] - Pm[i]) / (2 * h), dH = (Hp[i] - Hm[i]) / (2 * h);
+      wf = fmax(wf, fabs(dP - d->tow[i] - tail[i]));
+      wm = fmax(wm, fabs(dH - d->tow[3 + i] - rF[i] - rL[i] - tail[3 + i]));
+    }
+    sf = fmax(sf, tu_norm3(d->tow));
+    sm = fmax(sm, tu_norm3(d->tow + 3));
+    sl = fmax(sl, tu_norm3(tail));
+    assert_true(d->closure_force < 1e-6 && d->closure_torque < 1e-6);
+  }
+  print_message("impulse rate - F_tow - F_L %.2e (|F_tow| %.3g, |F_L| %.3g), moment %.2e (%.3g)\n",
+                wf, sf, sl, wm, sm);
+  assert_true(sl > 1e-2 * sf); /* the tail flux is no small part */
+  assert_true(wf < 1e-6 * sf && wm < 1e-6 * sm);
+  an_data_free(d);
+  an_model_free(m);
+}
+
+/* 7. Small amplitude, towed at U (Lighthill 1960): the mean axial tow force
+ *    equals (m_L / 2) (<h_t^2> - U^2 <h_x^2>) at the tail, m_L = C_lm2(L),
+ *    h_t the tail's lateral velocity and h_x its slope, taken from the
+ *    fields; the reactive thrust falls with U and changes sign. */
+static void test_lighthill_1960_thrust(void **state) {
+  (void)state;
+  const double U[3] = {0.5, 2.0, 6.0};
+  double F[3];
+  for (int iu = 0; iu < 3; iu++) {
+    double tab[9];
+    an_config c = finite_tail(U[iu], tab);
+    for (int k = 0; k < 3; k++) c.gait.alpha[k] *= 0.02; /* lateral amplitude ~ 1 mm */
+    an_model *m = tu_model(&c);
+    an_data *d = an_data_create(m);
+    const int e = m->nnode - 1, n = (int)lround(c.gait.period / c.numerics.dt);
+    const double mL = m->Clm[2 * (m->npoint - 1)];
+    double sF = 0, sht = 0, shx = 0;
+    for (int j = 0; j < n; j++) {
+      assert_int_equal(an_advance(m, d, 2.0 + (j + 0.5) * c.numerics.dt), AN_OK);
+      assert_int_equal(an_fields(m, d), AN_OK);
+      const double *q = d->q + 4 * e; /* t1 of the tail section, earth frame */
+      double t1x = 1 - 2 * (q[2] * q[2] + q[3] * q[3]), t1y = 2 * (q[1] * q[2] + q[0] * q[3]);
+      double ht = d->rdot[3 * e + 1], hx = t1y / t1x;
+      sF += d->tow[0];
+      sht += ht * ht;
+      shx += hx * hx;
+    }
+    F[iu] = sF / n;
+    double T = 0.5 * mL * (sht / n - U[iu] * U[iu] * shx / n);
+    print_message("U = %.1f: mean tow force %.6e N, Lighthill 1960 %.6e N (m_L %.3f)\n", U[iu],
+                  F[iu], T, mL);
+    assert_true(fabs(F[iu] - T) < 1e-3 * fabs(T)); /* O(amplitude^2) */
+    an_data_free(d);
+    an_model_free(m);
+  }
+  assert_true(F[0] > F[1] && F[1] > F[2] && F[0] > 0 && F[2] < 0);
+}
+
 /* Every test of the reactive model. */
 int main(void) {
   const struct CMUnitTest tests[] = {
@@ -209,6 +313,8 @@ int main(void) {
       cmocka_unit_test(test_pointed_tail_no_thrust),
       cmocka_unit_test(test_swimmer_zero_impulse),
       cmocka_unit_test(test_closure),
+      cmocka_unit_test(test_tail_flux_balance),
+      cmocka_unit_test(test_lighthill_1960_thrust),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
