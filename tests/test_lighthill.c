@@ -17,6 +17,13 @@ static an_config ideal(an_fluid_kind model, double b, double c) {
   return cf;
 }
 
+/* c = a x b */
+static void cross3(const double a[3], const double b[3], double c[3]) {
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
 /* Body plus fluid: impulse P, its moment H about O, kinetic energy E. */
 static void totals(const an_model *m, an_data *d, double P[3], double H[3], double *E) {
   double Pb[3], Hb[3], Pf[3], Hf[3], Ef, Eb, tail[6];
@@ -201,11 +208,89 @@ static void test_closure(void **state) {
   }
 }
 
-/* c = a x b */
-static void cross3(const double a[3], const double b[3], double c[3]) {
-  c[0] = a[1] * b[2] - a[2] * b[1];
-  c[1] = a[2] * b[0] - a[0] * b[2];
-  c[2] = a[0] * b[1] - a[1] * b[0];
+
+/* Solve the n x n system A x = b (Gaussian elimination, partial pivoting; A, b overwritten). */
+static void solve(int n, double *A, double *b, double *x) {
+  for (int k = 0; k < n; k++) {
+    int piv = k;
+    for (int i = k + 1; i < n; i++)
+      if (fabs(A[i * n + k]) > fabs(A[piv * n + k])) piv = i;
+    for (int j = 0; j < n; j++) {
+      double t = A[k * n + j];
+      A[k * n + j] = A[piv * n + j];
+      A[piv * n + j] = t;
+    }
+    double t = b[k];
+    b[k] = b[piv];
+    b[piv] = t;
+    for (int i = k + 1; i < n; i++) {
+      double f = A[i * n + k] / A[k * n + k];
+      for (int j = k; j < n; j++) A[i * n + j] -= f * A[k * n + j];
+      b[i] -= f * b[k];
+    }
+  }
+  for (int i = n - 1; i >= 0; i--) {
+    double s = b[i];
+    for (int j = i + 1; j < n; j++) s -= A[i * n + j] * x[j];
+    x[i] = s / A[i * n + i];
+  }
+}
+
+/* 1b. The initial accelerations of a rigid straight body (along E1, head at
+ *     O) with velocity v and spin w in the ideal fluid are Kirchhoff's: with
+ *     the total 6x6 mass about the head M = int [[m, -m r^], [r^ m, I - r^ m
+ *     r^]] dX, m = rho A 1 + C, I = rho J + J e1 e1^T, r = X e1, assembled
+ *     here from the sections, and (P, Pi) = M (v, w), M (v', w') = -(w x P,
+ *     w x Pi + v x P); the head's acceleration is v' + w x v. */
+static void test_kirchhoff_accelerations(void **state) {
+  (void)state;
+  an_config c = ideal(AN_FLUID_LIGHTHILL, 0.12, 0.06);
+  c.gait.alpha[0] = c.gait.alpha[1] = c.gait.alpha[2] = 0;
+  const double v[3] = {-0.5, 0.3, -0.2}, w[3] = {0.4, -0.6, 0.7};
+  memcpy(c.initial.velocity, v, sizeof v);
+  memcpy(c.initial.angular_velocity, w, sizeof w);
+  an_model *m = tu_model(&c);
+  an_data *d = an_data_create(m);
+  assert_int_equal(an_head_acceleration(m, d), AN_OK);
+  double M[36] = {0};
+  for (int p = 0; p < m->npoint; p++) {
+    const double X = m->X[p], W = m->W[p], rA = m->rhoA[p];
+    const double mm[3] = {rA, rA + m->Clm[2 * p], rA + m->Clm[2 * p + 1]};
+    const double I[3] = {m->rhoJ[3 * p] + m->Cam1[p], m->rhoJ[3 * p + 1], m->rhoJ[3 * p + 2]};
+    /* r^ = X [[0,0,0],[0,0,-1],[0,1,0]]: r^ m = X [[0,0,0],[0,0,-m3],[0,m2,0]] */
+    double blk[36] = {0};
+    for (int k = 0; k < 3; k++) blk[6 * k + k] = mm[k];
+    blk[6 * 1 + 5] = X * mm[1]; /* -m r^ */
+    blk[6 * 2 + 4] = -X * mm[2];
+    blk[6 * 4 + 2] = -X * mm[2]; /* r^ m */
+    blk[6 * 5 + 1] = X * mm[1];
+    blk[6 * 3 + 3] = I[0]; /* I - r^ m r^ */
+    blk[6 * 4 + 4] = I[1] + X * X * mm[2];
+    blk[6 * 5 + 5] = I[2] + X * X * mm[1];
+    for (int k = 0; k < 36; k++) M[k] += W * blk[k];
+  }
+  double h[6] = {0}, vw[6] = {v[0], v[1], v[2], w[0], w[1], w[2]};
+  for (int i = 0; i < 6; i++)
+    for (int j = 0; j < 6; j++) h[i] += M[6 * i + j] * vw[j];
+  double wP[3], wPi[3], vP[3], rhs[6], acc[6], wv[3];
+  cross3(w, h, wP);
+  cross3(w, h + 3, wPi);
+  cross3(v, h, vP);
+  for (int k = 0; k < 3; k++) {
+    rhs[k] = -wP[k];
+    rhs[3 + k] = -wPi[k] - vP[k];
+  }
+  solve(6, M, rhs, acc);
+  cross3(w, v, wv);
+  double a[3] = {acc[0] + wv[0], acc[1] + wv[1], acc[2] + wv[2]};
+  print_message("a_o (%.9f, %.9f, %.9f) Kirchhoff (%.9f, %.9f, %.9f)\n", d->a_o[0], d->a_o[1],
+                d->a_o[2], a[0], a[1], a[2]);
+  print_message("dw_o (%.9f, %.9f, %.9f) Kirchhoff (%.9f, %.9f, %.9f)\n", d->dw_o[0],
+                d->dw_o[1], d->dw_o[2], acc[3], acc[4], acc[5]);
+  assert_true(tu_dist3(d->a_o, a) < 1e-10 * tu_norm3(a));
+  assert_true(tu_dist3(d->dw_o, acc + 3) < 1e-10 * tu_norm3(acc + 3));
+  an_data_free(d);
+  an_model_free(m);
 }
 
 /* The ideal fluid on a body whose nose closes to a point and whose tail has a
@@ -309,6 +394,7 @@ static void test_lighthill_1960_thrust(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_rigid_conservation),
+      cmocka_unit_test(test_kirchhoff_accelerations),
       cmocka_unit_test(test_munk_moment),
       cmocka_unit_test(test_pointed_tail_no_thrust),
       cmocka_unit_test(test_swimmer_zero_impulse),
