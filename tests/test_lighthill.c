@@ -390,6 +390,80 @@ static void test_lighthill_1960_thrust(void **state) {
   assert_true(F[0] > F[1] && F[1] > F[2] && F[0] > 0 && F[2] < 0);
 }
 
+/* y = R x, R of the unit quaternion q = [w, x, y, z] */
+static void rotate(const double q[4], const double x[3], double y[3]) {
+  double w = q[0], a = q[1], b = q[2], c = q[3];
+  double R[9] = {1 - 2 * (b * b + c * c), 2 * (a * b - w * c), 2 * (a * c + w * b),
+                 2 * (a * b + w * c), 1 - 2 * (a * a + c * c), 2 * (b * c - w * a),
+                 2 * (a * c - w * b), 2 * (b * c + w * a), 1 - 2 * (a * a + b * b)};
+  for (int i = 0; i < 3; i++) y[i] = R[3 * i] * x[0] + R[3 * i + 1] * x[1] + R[3 * i + 2] * x[2];
+}
+
+/* 8. Symmetries with the drag on and a tail of finite span (free swimming):
+ *    the mirrored planar gait mirrors the trajectory (y -> -y), and a rotated
+ *    and translated initial pose (3-D gait, initial velocity and spin) moves
+ *    the whole solution rigidly. */
+static void test_symmetries(void **state) {
+  (void)state;
+  double tab[9];
+  an_config c = finite_tail(0, tab);
+  c.tow.on = 0;
+  c.numerics.nodes = 41;
+  const double drag[4] = {0.01, 1, 1, 1}; /* the paper's C1..C4 */
+  memcpy(c.fluid.C, drag, sizeof drag);
+  an_model *m1 = tu_model(&c);
+  for (int k = 0; k < 3; k++) c.gait.alpha[k] = -c.gait.alpha[k];
+  an_model *m2 = tu_model(&c);
+  an_data *d1 = an_data_create(m1), *d2 = an_data_create(m2);
+  double worst = 0;
+  for (int s = 1; s <= 6; s++) {
+    assert_int_equal(an_advance(m1, d1, 0.5 * s), AN_OK);
+    assert_int_equal(an_advance(m2, d2, 0.5 * s), AN_OK);
+    double mr[3] = {d2->r_o[0], -d2->r_o[1], d2->r_o[2]};
+    worst = fmax(worst, fmax(tu_dist3(d1->r_o, mr), fabs(d1->w_o[2] + d2->w_o[2])));
+  }
+  print_message("mirror: %.2e (x %.4f m)\n", worst, d1->r_o[0]);
+  assert_true(worst < 1e-12 && fabs(d1->r_o[0]) > 0.05);
+  an_data_free(d1);
+  an_data_free(d2);
+  an_model_free(m1);
+  an_model_free(m2);
+  c.gait.type = AN_GAIT_SPIRAL;
+  an_config_gait_defaults(&c);
+  const double v0[3] = {-0.2, 0.1, 0.05}, w0[3] = {0.05, -0.1, 0.2};
+  memcpy(c.initial.velocity, v0, sizeof v0);
+  memcpy(c.initial.angular_velocity, w0, sizeof w0);
+  m1 = tu_model(&c);
+  const double qc[4] = {0.8, 0.2, -0.4, 0.4}, dc[3] = {1.0, -2.0, 0.5};
+  double qn[4], nq = 0;
+  for (int k = 0; k < 4; k++) nq += qc[k] * qc[k];
+  for (int k = 0; k < 4; k++) qn[k] = qc[k] / sqrt(nq);
+  memcpy(c.initial.position, dc, sizeof dc);
+  memcpy(c.initial.orientation, qn, sizeof qn);
+  rotate(qn, v0, c.initial.velocity);
+  rotate(qn, w0, c.initial.angular_velocity);
+  m2 = tu_model(&c);
+  d1 = an_data_create(m1);
+  d2 = an_data_create(m2);
+  worst = 0;
+  for (int s = 1; s <= 6; s++) {
+    assert_int_equal(an_advance(m1, d1, 0.5 * s), AN_OK);
+    assert_int_equal(an_advance(m2, d2, 0.5 * s), AN_OK);
+    double r[3], v[3], w[3];
+    rotate(qn, d1->r_o, r);
+    rotate(qn, d1->v_o, v);
+    rotate(qn, d1->w_o, w);
+    for (int k = 0; k < 3; k++) r[k] += dc[k];
+    worst = fmax(worst, fmax(tu_dist3(r, d2->r_o), fmax(tu_dist3(v, d2->v_o), tu_dist3(w, d2->w_o))));
+  }
+  print_message("rotated pose: %.2e\n", worst);
+  assert_true(worst < 1e-9);
+  an_data_free(d1);
+  an_data_free(d2);
+  an_model_free(m1);
+  an_model_free(m2);
+}
+
 /* Every test of the reactive model. */
 int main(void) {
   const struct CMUnitTest tests[] = {
@@ -401,6 +475,7 @@ int main(void) {
       cmocka_unit_test(test_closure),
       cmocka_unit_test(test_tail_flux_balance),
       cmocka_unit_test(test_lighthill_1960_thrust),
+      cmocka_unit_test(test_symmetries),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
