@@ -81,6 +81,9 @@ typedef struct an_data {
   int nshape;       /* body shapes computed */
   double dt_last;   /* last step size */
   struct an_work *work; /* private workspace (src/engine/engine.h) */
+  /* towed runs (tow.velocity), after an_fields: the wrench the tow applies to
+   * the head, earth frame, force then torque about the head point; else 0 */
+  double tow[6];
 } an_data;
 
 an_data *an_data_create(const an_model *m);
@@ -105,6 +108,12 @@ an_status an_step(const an_model *m, an_data *d, double t_stop);
 an_status an_advance(const an_model *m, an_data *d, double t_target);
 /* Linear and angular momentum (about O) of the body, fluid excluded, earth frame. */
 void an_momentum(const an_model *m, an_data *d, double P[3], double H[3]);
+/* The fluid's impulse under strip theory: P = int R C V dX, H about O (plus the
+ * roll impulses J Omega1 t1), its kinetic energy E, and Lighthill's trailing-edge
+ * wrench tail = [F_L; C_L] (torque about the tail point), earth frame; the body's
+ * kinetic energy into *Eb (may be NULL).  docs/model.md "The reactive fluid model". */
+void an_fluid_momentum(const an_model *m, an_data *d, double P[3], double H[3], double *E,
+                       double tail[6], double *Eb);
 /* The curvature law at (X, t): K_d, Kdot_d, Kddot_d (section frame). */
 void an_curvature(const an_model *m, double X, double t, double K[3],
                   double Kdot[3], double Kddot[3]);

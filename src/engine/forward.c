@@ -23,7 +23,8 @@ an_status an_head_acceleration(const an_model *m, an_data *d) {
   double R[9], acc[6];
   an_headvel hv;
   const struct an_shape *s = current(m, d, R, &hv);
-  if (!an_head_solve(m, s, &hv, d->work->out, acc))
+  if (m->cfg.tow.on) memset(acc, 0, sizeof acc); /* towed: the head does not accelerate */
+  else if (!an_head_solve(m, s, &hv, d->work->out, acc))
     return d->status = AN_ERR_SINGULAR;
   d->nfirst++;
   an_mulv(R, acc, d->a_o);
@@ -41,17 +42,28 @@ void an_inertia(const an_model *m, an_data *d, double II[36]) {
 }
 
 /* Both space loops at the current state: kinematic fields (earth frame), n and
- * M (section frame) with their X-derivatives, and the tail residuals. */
+ * M (section frame) with their X-derivatives, and the tail residuals; towed,
+ * the head's acceleration is 0 and d->tow the wrench that keeps it so. */
 an_status an_fields(const an_model *m, an_data *d) {
   an_work *wk = d->work;
   double R[9], acc[6];
   an_headvel hv;
   const struct an_shape *s = current(m, d, R, &hv);
-  if (!an_head_solve(m, s, &hv, wk->out, acc)) return d->status = AN_ERR_SINGULAR;
+  double tow[6];
+  if (m->cfg.tow.on) { /* the head's balance with acc = 0: the tow takes the rest */
+    an_head_rhs(m, s, &hv, wk->out, tow);
+    for (int k = 0; k < 6; k++) {
+      tow[k] = -tow[k];
+      acc[k] = 0;
+    }
+    an_mulv(R, tow, d->tow);
+    an_mulv(R, tow + 3, d->tow + 3);
+  } else if (!an_head_solve(m, s, &hv, wk->out, acc))
+    return d->status = AN_ERR_SINGULAR;
   d->nfirst++;
   an_mulv(R, acc, d->a_o);
   an_mulv(R, acc + 3, d->dw_o);
-  an_torque_loop(m, wk, s, &hv, acc);
+  an_torque_loop(m, wk, s, &hv, acc, m->cfg.tow.on ? tow : NULL);
   an_gait_eval(m, wk, d->t, wk->K, wk->Kd, wk->Kdd);
   double nmax = 0, Mmax = 0;
   const int P = m->npoint;
@@ -160,6 +172,50 @@ void an_momentum(const an_model *m, an_data *d, double P[3], double H[3]) {
   an_mulv(R, Hh, Hr);
   an_cross(d->r_o, P, rP);
   for (int k = 0; k < 3; k++) H[k] = rP[k] + Hr[k];
+}
+
+/* The water's share under the strip theory of the slices (any fluid model
+ * but vacuum): P = int R C V dX, H = int (r x R C V + R J Omega1 e1) dX
+ * about O, E = int e dX, and tail = Lighthill's trailing-edge wrench [F_L;
+ * C_L] (torque about the tail point), all earth frame.  Body kinetic energy
+ * into *Eb (may be NULL). */
+void an_fluid_momentum(const an_model *m, an_data *d, double P[3], double H[3], double *E,
+                       double tail[6], double *Eb) {
+  double R[9];
+  an_headvel hv;
+  const struct an_shape *s = current(m, d, R, &hv);
+  double Ph[3] = {0, 0, 0}, Hh[3] = {0, 0, 0}, e = 0, eb = 0;
+  const int np = m->npoint;
+  for (int p = 0; p < np; p++) {
+    double G[3], Hf[3], v[7], Q[9], r[3], sw[3], su[3], rp[3];
+    an_lighthill_flux(m, s, &hv, p, G, Hf, v);
+    an_shape_point(s, np, p, Q, r, sw, su, NULL, NULL);
+    an_cross(r, v, rp);
+    for (int k = 0; k < 3; k++) {
+      Ph[k] += m->W[p] * v[k];
+      Hh[k] += m->W[p] * (rp[k] + v[3 + k]);
+    }
+    e += m->W[p] * v[6];
+    double om[3], rd[3], wr[3], Ws[3];
+    for (int k = 0; k < 3; k++) om[k] = hv.w[k] + sw[k];
+    an_cross(hv.w, r, wr);
+    for (int k = 0; k < 3; k++) rd[k] = hv.v[k] + wr[k] + su[k];
+    an_mulvT(Q, om, Ws);
+    double kin = m->rhoA[p] * an_dot(rd, rd);
+    for (int k = 0; k < 3; k++) kin += m->rhoJ[3 * p + k] * Ws[k] * Ws[k];
+    eb += 0.5 * m->W[p] * kin;
+    if (p == np - 1) {
+      an_mulv(R, G, tail);
+      an_mulv(R, Hf, tail + 3);
+    }
+  }
+  an_mulv(R, Ph, P);
+  double Hr[3], rP[3];
+  an_mulv(R, Hh, Hr);
+  an_cross(d->r_o, P, rP);
+  for (int k = 0; k < 3; k++) H[k] = rP[k] + Hr[k];
+  *E = e;
+  if (Eb) *Eb = eb;
 }
 
 /* n and M at X by cubic Hermite interpolation on node values and X-derivatives. */
