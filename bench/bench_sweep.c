@@ -130,7 +130,7 @@ static double mpi_rate(const char *mpi, const char *sweep, const char *dir) {
 
 int main(int argc, char **argv) {
   const char *mpi = argc > 1 ? argv[1] : "build/anguilla-mpi";
-  int cores = (int)sysconf(_SC_NPROCESSORS_ONLN), n = 40;
+  int cores = (int)sysconf(_SC_NPROCESSORS_ONLN), n = 200;
   char dir[] = "/tmp/anguilla_bench_sweep_XXXXXX", path[600], err[1024];
   if (!mkdtemp(dir)) { perror("mkdtemp"); return 1; }
   write_sweep(dir, n, path, sizeof path);
