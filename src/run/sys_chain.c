@@ -33,7 +33,6 @@ static const char *const BODY_COLS[] = {"body", "X",  "length", "mass", "cx",
  * head); the body's length and semi-axes b, c at its proximal end */
 static const char *const FRAMES_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "qx", "qy", "qz",
                                           "M1", "M2", "M3", "n",  "p",  "length", "b", "c"};
-#define NCOL(a) ((int)(sizeof a / sizeof a[0]))
 static const double zero[3] = {0, 0, 0}; /* no joint at the nose */
 
 typedef struct {
@@ -44,30 +43,20 @@ typedef struct {
   double *Xb, *bb, *cb; /* n + 1: the bodies' abscissas and semi-axes there (warnings) */
 } chain_sys;
 
-/* Copy n doubles to *p and advance it. */
-static void put(double **p, const double *x, int n) {
-  memcpy(*p, x, sizeof(double) * (size_t)n);
-  *p += n;
-}
 
 /* The columns of the discrete run's tables. */
 static void layout(const an_system *s, an_run_layout *lay) {
   memset(lay, 0, sizeof *lay);
   lay->discrete = 1;
-  lay->ncol[AN_TAB_HEAD] = NCOL(HEAD_COLS);
-  lay->col[AN_TAB_HEAD] = HEAD_COLS;
-  lay->ncol[AN_TAB_TORQUE] = NCOL(TORQUE_COLS);
-  lay->col[AN_TAB_TORQUE] = TORQUE_COLS;
+  SYS_TABLE(lay, AN_TAB_HEAD, HEAD_COLS);
+  SYS_TABLE(lay, AN_TAB_TORQUE, TORQUE_COLS);
   const int np = ((const chain_sys *)s)->ch->np;
-  lay->ncol[AN_TAB_JOINTS] = np ? NCOL(JOINTS_PCOLS) : NCOL(JOINTS_COLS);
+  lay->ncol[AN_TAB_JOINTS] = np ? SYS_NCOL(JOINTS_PCOLS) : SYS_NCOL(JOINTS_COLS);
   lay->col[AN_TAB_JOINTS] = np ? JOINTS_PCOLS : JOINTS_COLS;
-  lay->ncol[AN_TAB_FIELDS] = NCOL(FIELDS_COLS);
-  lay->col[AN_TAB_FIELDS] = FIELDS_COLS;
-  lay->ncol[AN_TAB_BODY] = NCOL(BODY_COLS);
-  lay->col[AN_TAB_BODY] = BODY_COLS;
+  SYS_TABLE(lay, AN_TAB_FIELDS, FIELDS_COLS);
+  SYS_TABLE(lay, AN_TAB_BODY, BODY_COLS);
   if (s->cfg->output.frames > 0) {
-    lay->ncol[AN_TAB_FRAMES] = NCOL(FRAMES_COLS);
-    lay->col[AN_TAB_FRAMES] = FRAMES_COLS;
+    SYS_TABLE(lay, AN_TAB_FRAMES, FRAMES_COLS);
   }
 }
 
@@ -78,9 +67,9 @@ static int body(an_system *s, an_sink *k, char *err, size_t n) {
     double m, c[3], I[3], *r = s->row;
     an_chain_body(ch, j, &m, c, I);
     const double one[] = {j, ch->X[j], ch->len[j], m};
-    put(&r, one, 4);
-    put(&r, c, 3);
-    put(&r, I, 3);
+    sys_put(&r, one, 4);
+    sys_put(&r, c, 3);
+    sys_put(&r, I, 3);
     if (k && k->rows(k, AN_TAB_BODY, 1, s->row, err, n)) return -1;
   }
   return 0;
@@ -180,34 +169,34 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
   if (sample) {
     double P[3], H[3], *r = s->row;
     an_chain_momentum(ch, cd, P, H);
-    put(&r, &cd->t, 1);
-    put(&r, cd->r_o, 3);
-    put(&r, cd->q_o, 4);
-    put(&r, cd->v_o, 3);
-    put(&r, cd->w_o, 3);
-    put(&r, P, 3);
-    put(&r, H, 3);
+    sys_put(&r, &cd->t, 1);
+    sys_put(&r, cd->r_o, 3);
+    sys_put(&r, cd->q_o, 4);
+    sys_put(&r, cd->v_o, 3);
+    sys_put(&r, cd->w_o, 3);
+    sys_put(&r, P, 3);
+    sys_put(&r, H, 3);
     if (k->rows(k, AN_TAB_HEAD, 1, s->row, err, n)) return -1;
     for (int j = 1; j <= ch->n; j++) {
       r = s->row;
-      put(&r, &cd->t, 1);
-      put(&r, ch->X + j, 1);
-      put(&r, cd->Mj + 3 * j, 3);
-      put(&r, cd->nj + 3 * j, 3);
+      sys_put(&r, &cd->t, 1);
+      sys_put(&r, ch->X + j, 1);
+      sys_put(&r, cd->Mj + 3 * j, 3);
+      sys_put(&r, cd->nj + 3 * j, 3);
       *r = j;
       if (k->rows(k, AN_TAB_TORQUE, 1, s->row, err, n)) return -1;
       r = s->row;
       const double tj[] = {cd->t, j, ch->X[j]};
-      put(&r, tj, 3);
-      put(&r, cd->q + 4 * j, 4);
-      put(&r, cd->nu + 3 * j, 3);
-      put(&r, cd->nud + 3 * j, 3);
-      put(&r, cd->tau + 3 * j, 3);
+      sys_put(&r, tj, 3);
+      sys_put(&r, cd->q + 4 * j, 4);
+      sys_put(&r, cd->nu + 3 * j, 3);
+      sys_put(&r, cd->nud + 3 * j, 3);
+      sys_put(&r, cd->tau + 3 * j, 3);
       if (ch->np) {
-        put(&r, cd->s + 3 * j, 3);
-        put(&r, cd->sd + 3 * j, 3);
-        put(&r, cd->sdd + 3 * j, 3);
-        put(&r, cd->f + 3 * j, 3);
+        sys_put(&r, cd->s + 3 * j, 3);
+        sys_put(&r, cd->sd + 3 * j, 3);
+        sys_put(&r, cd->sdd + 3 * j, 3);
+        sys_put(&r, cd->f + 3 * j, 3);
       }
       if (k->rows(k, AN_TAB_JOINTS, 1, s->row, err, n)) return -1;
     }
@@ -219,14 +208,14 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
       an_mat2quat(R, q);
       an_mulv(R, cd->v + 3 * j, ve);
       an_mulv(R, cd->w + 3 * j, we);
-      put(&r, &cd->t, 1);
-      put(&r, ch->X + j, 1);
-      put(&r, cd->r + 3 * j, 3);
-      put(&r, q, 4);
-      put(&r, ve, 3);
-      put(&r, we, 3);
-      put(&r, j ? cd->nj + 3 * j : zero, 3);
-      put(&r, j ? cd->Mj + 3 * j : zero, 3);
+      sys_put(&r, &cd->t, 1);
+      sys_put(&r, ch->X + j, 1);
+      sys_put(&r, cd->r + 3 * j, 3);
+      sys_put(&r, q, 4);
+      sys_put(&r, ve, 3);
+      sys_put(&r, we, 3);
+      sys_put(&r, j ? cd->nj + 3 * j : zero, 3);
+      sys_put(&r, j ? cd->Mj + 3 * j : zero, 3);
       *r = j;
       if (k->rows(k, AN_TAB_FIELDS, 1, s->row, err, n)) return -1;
     }
@@ -237,15 +226,15 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
       an_mat2quat(cd->R + 9 * j, q);
       np = sqrt(nj[0] * nj[0] + nj[1] * nj[1] + nj[2] * nj[2]);
       if (j) p = joint_power(ch, cd, j);
-      put(&r, &cd->t, 1);
-      put(&r, ch->X + j, 1);
-      put(&r, cd->r + 3 * j, 3);
-      put(&r, q, 4);
-      put(&r, M, 3);
-      put(&r, &np, 1);
-      put(&r, &p, 1);
+      sys_put(&r, &cd->t, 1);
+      sys_put(&r, ch->X + j, 1);
+      sys_put(&r, cd->r + 3 * j, 3);
+      sys_put(&r, q, 4);
+      sys_put(&r, M, 3);
+      sys_put(&r, &np, 1);
+      sys_put(&r, &p, 1);
       const double shape[] = {ch->len[j], c->bb[j], c->cb[j]};
-      put(&r, shape, 3);
+      sys_put(&r, shape, 3);
       if (k->rows(k, AN_TAB_FRAMES, 1, s->row, err, n)) return -1;
     }
   return 0;

@@ -28,7 +28,6 @@ static const char *const BODY_COLS[] = {"X",    "b",    "c",    "rhoA", "rhoJ1",
  * |n| and the local power M . dK_d/dt [W/m] */
 static const char *const FRAMES_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "qx",
                                           "qy", "qz", "M1", "M2", "M3", "n",  "p"};
-#define NCOL(a) ((int)(sizeof a / sizeof a[0]))
 
 typedef struct {
   an_system s;
@@ -36,27 +35,18 @@ typedef struct {
   an_data *d[2];
 } continuous;
 
-/* Copy n doubles to *p and advance it. */
-static void put(double **p, const double *x, int n) {
-  memcpy(*p, x, sizeof(double) * (size_t)n);
-  *p += n;
-}
 
 /* The columns of the continuous run's tables. */
 static void layout(const an_system *s, an_run_layout *lay) {
   memset(lay, 0, sizeof *lay);
   int tow = s->cfg->tow.on;
-  lay->ncol[AN_TAB_HEAD] = tow ? NCOL(HEAD_TOW_COLS) : NCOL(HEAD_COLS);
+  lay->ncol[AN_TAB_HEAD] = tow ? SYS_NCOL(HEAD_TOW_COLS) : SYS_NCOL(HEAD_COLS);
   lay->col[AN_TAB_HEAD] = tow ? HEAD_TOW_COLS : HEAD_COLS;
-  lay->ncol[AN_TAB_TORQUE] = NCOL(TORQUE_COLS);
-  lay->col[AN_TAB_TORQUE] = TORQUE_COLS;
-  lay->ncol[AN_TAB_FIELDS] = NCOL(FIELDS_COLS);
-  lay->col[AN_TAB_FIELDS] = FIELDS_COLS;
-  lay->ncol[AN_TAB_BODY] = NCOL(BODY_COLS);
-  lay->col[AN_TAB_BODY] = BODY_COLS;
+  SYS_TABLE(lay, AN_TAB_TORQUE, TORQUE_COLS);
+  SYS_TABLE(lay, AN_TAB_FIELDS, FIELDS_COLS);
+  SYS_TABLE(lay, AN_TAB_BODY, BODY_COLS);
   if (s->cfg->output.frames > 0) {
-    lay->ncol[AN_TAB_FRAMES] = NCOL(FRAMES_COLS);
-    lay->col[AN_TAB_FRAMES] = FRAMES_COLS;
+    SYS_TABLE(lay, AN_TAB_FRAMES, FRAMES_COLS);
   }
 }
 
@@ -67,12 +57,12 @@ static int body(an_system *s, an_sink *k, char *err, size_t n) {
     int p = 2 * i;
     double *r = s->row;
     const double one[] = {m->X[p], m->b[p], m->c[p], m->rhoA[p]};
-    put(&r, one, 4);
-    put(&r, m->rhoJ + 3 * p, 3);
-    put(&r, m->Cld + 3 * p, 3);
-    put(&r, m->Clm + 2 * p, 2);
-    put(&r, m->Cad1 + p, 1);
-    put(&r, m->Cam1 + p, 1);
+    sys_put(&r, one, 4);
+    sys_put(&r, m->rhoJ + 3 * p, 3);
+    sys_put(&r, m->Cld + 3 * p, 3);
+    sys_put(&r, m->Clm + 2 * p, 2);
+    sys_put(&r, m->Cad1 + p, 1);
+    sys_put(&r, m->Cam1 + p, 1);
     if (k && k->rows(k, AN_TAB_BODY, 1, s->row, err, n)) return -1;
   }
   return 0;
@@ -129,27 +119,27 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
   if (sample) {
     double P[3], H[3], *r = s->row;
     an_momentum(m, d, P, H);
-    put(&r, &d->t, 1);
-    put(&r, d->r_o, 3);
-    put(&r, d->q_o, 4);
-    put(&r, d->v_o, 3);
-    put(&r, d->w_o, 3);
-    put(&r, P, 3);
-    put(&r, H, 3);
-    put(&r, d->a_o, 3);
-    put(&r, d->dw_o, 3);
-    put(&r, &d->closure_force, 1);
-    put(&r, &d->closure_torque, 1);
-    if (cf->tow.on) put(&r, d->tow, 6);
+    sys_put(&r, &d->t, 1);
+    sys_put(&r, d->r_o, 3);
+    sys_put(&r, d->q_o, 4);
+    sys_put(&r, d->v_o, 3);
+    sys_put(&r, d->w_o, 3);
+    sys_put(&r, P, 3);
+    sys_put(&r, H, 3);
+    sys_put(&r, d->a_o, 3);
+    sys_put(&r, d->dw_o, 3);
+    sys_put(&r, &d->closure_force, 1);
+    sys_put(&r, &d->closure_torque, 1);
+    if (cf->tow.on) sys_put(&r, d->tow, 6);
     if (k->rows(k, AN_TAB_HEAD, 1, s->row, err, n)) return -1;
     for (int j = 0; j < cf->output.nprobes; j++) {
       double nn[3], M[3], X = cf->output.probes[j];
       an_probe(m, d, X, nn, M);
       r = s->row;
-      put(&r, &d->t, 1);
-      put(&r, &X, 1);
-      put(&r, M, 3);
-      put(&r, nn, 3);
+      sys_put(&r, &d->t, 1);
+      sys_put(&r, &X, 1);
+      sys_put(&r, M, 3);
+      sys_put(&r, nn, 3);
       *r = j;
       if (k->rows(k, AN_TAB_TORQUE, 1, s->row, err, n)) return -1;
     }
@@ -163,16 +153,16 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
       if (body_law) memcpy(K, Kw + 6 * j, sizeof K);
       else an_gait_point(m, d->work, 2 * j, d->t, K, Kd, Kdd);
       an_strain_point(m, d->work, 2 * j, d->t, G, Kd, Kdd);
-      put(&r, &d->t, 1);
-      put(&r, m->X + 2 * j, 1);
-      put(&r, d->r + 3 * j, 3);
-      put(&r, d->q + 4 * j, 4);
-      put(&r, d->rdot + 3 * j, 3);
-      put(&r, d->omega + 3 * j, 3);
-      put(&r, d->n + 3 * j, 3);
-      put(&r, d->M + 3 * j, 3);
-      put(&r, K, 3);
-      put(&r, G, 3);
+      sys_put(&r, &d->t, 1);
+      sys_put(&r, m->X + 2 * j, 1);
+      sys_put(&r, d->r + 3 * j, 3);
+      sys_put(&r, d->q + 4 * j, 4);
+      sys_put(&r, d->rdot + 3 * j, 3);
+      sys_put(&r, d->omega + 3 * j, 3);
+      sys_put(&r, d->n + 3 * j, 3);
+      sys_put(&r, d->M + 3 * j, 3);
+      sys_put(&r, K, 3);
+      sys_put(&r, G, 3);
       if (k->rows(k, AN_TAB_FIELDS, 1, s->row, err, n)) return -1;
     }
   if (frame)
@@ -181,13 +171,13 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
       const double *M = d->M + 3 * j, *nj = d->n + 3 * j, *Kd = Kdw + 6 * j;
       double np = sqrt(nj[0] * nj[0] + nj[1] * nj[1] + nj[2] * nj[2]);
       double p = M[0] * Kd[0] + M[1] * Kd[1] + M[2] * Kd[2];
-      put(&r, &d->t, 1);
-      put(&r, m->X + 2 * j, 1);
-      put(&r, d->r + 3 * j, 3);
-      put(&r, d->q + 4 * j, 4);
-      put(&r, M, 3);
-      put(&r, &np, 1);
-      put(&r, &p, 1);
+      sys_put(&r, &d->t, 1);
+      sys_put(&r, m->X + 2 * j, 1);
+      sys_put(&r, d->r + 3 * j, 3);
+      sys_put(&r, d->q + 4 * j, 4);
+      sys_put(&r, M, 3);
+      sys_put(&r, &np, 1);
+      sys_put(&r, &p, 1);
       if (k->rows(k, AN_TAB_FRAMES, 1, s->row, err, n)) return -1;
     }
   return 0;

@@ -81,4 +81,17 @@ void an_warnings_free(an_warnings *w);
 /* Whether all n values are finite. */
 int an_all_finite(const double *x, size_t n);
 
+/* ------------------------------------------------- helpers of the systems */
+
+/* Elements of a static array. */
+#define SYS_NCOL(a) ((int)(sizeof a / sizeof a[0]))
+/* Table k of a layout has the columns of the static array cols. */
+#define SYS_TABLE(lay, k, cols) ((lay)->ncol[k] = SYS_NCOL(cols), (lay)->col[k] = (cols))
+
+/* Copy n doubles to *p and advance it (a row being filled). */
+static inline void sys_put(double **p, const double *x, int n) {
+  for (int i = 0; i < n; i++) (*p)[i] = x[i];
+  *p += n;
+}
+
 #endif
