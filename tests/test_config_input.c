@@ -282,6 +282,25 @@ static void test_no_mass_located(void **state) {
   an_config_free(&cfg);
 }
 
+/* A --set whose value spans several lines (a block table) is named on one
+ * line: its newlines are shown as spaces (make fuzz-smoke found the message
+ * of a table of zero mass cut over five lines). */
+static void test_set_value_of_lines(void **state) {
+  (void)state;
+  char err[ERRLEN];
+  an_config cfg;
+  char *sets[] = {"numerics.nodes=2",
+                  "body.table=\n- [0, 0, 2]\n- [1.1, 0.0 , 7]\n- [1.9, 0.03,05]\n- [2, 1, 0]\n"};
+  int rc = an_config_load(&cfg, NULL, 2, sets, err, ERRLEN);
+  if (rc) fail_msg("%s", err);
+  an_model *m = an_model_create(&cfg, err, ERRLEN);
+  assert_null(m);
+  assert_null(strchr(err, '\n'));
+  assert_non_null(strstr(err, "--set #2 (body.table= - [0, 0, 2] - [1.1"));
+  assert_non_null(strstr(err, "body.table: the profile has no mass"));
+  an_config_free(&cfg);
+}
+
 /* A whole-table check of gait.file is told where gait.file was set (it had
  * no location before). */
 static void test_table_check_located(void **state) {
@@ -432,6 +451,7 @@ int main(void) {
       cmocka_unit_test(test_node_caps),
       cmocka_unit_test(test_reader_error_place),
       cmocka_unit_test(test_set_named),
+      cmocka_unit_test(test_set_value_of_lines),
       cmocka_unit_test(test_where),
       cmocka_unit_test(test_no_mass_located),
       cmocka_unit_test(test_table_check_located),

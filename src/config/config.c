@@ -641,16 +641,19 @@ static int interpret(an_config *cfg, const node *root, ctx *c) {
 }
 
 /* The pseudo-file name of override i (0-based) in messages and origins:
- * "--set #N (KEY=VALUE)", the text cut to SET_SHOWN bytes; malloc'd. */
+ * "--set #N (KEY=VALUE)", the text cut to SET_SHOWN bytes, control
+ * characters (a value of several lines) shown as spaces; malloc'd. */
 static char *set_name(int i, const char *set) {
   enum { SET_SHOWN = 60 };
   size_t len = strlen(set);
   int cut = len > SET_SHOWN;
   size_t n = (cut ? SET_SHOWN : len) + 48;
   char *name = malloc(n);
-  if (name)
-    snprintf(name, n, "--set #%d (%.*s%s)", i + 1, cut ? SET_SHOWN : (int)len, set,
-             cut ? "..." : "");
+  if (!name) return NULL;
+  snprintf(name, n, "--set #%d (%.*s%s)", i + 1, cut ? SET_SHOWN : (int)len, set,
+           cut ? "..." : "");
+  for (char *p = name; *p; p++) /* a value over several lines: the message stays one line */
+    if ((unsigned char)*p < 0x20 || *p == 0x7f) *p = ' ';
   return name;
 }
 
