@@ -144,6 +144,26 @@ static void strain_steps(void) {
   }
 }
 
+/* Section 7: a step of the reactive fluid (fluid.model: lighthill) against
+ * Morison's, the four paper gaits at N = 81, every shape computed, warm
+ * (issue 14: at most 1.3x). */
+static void fluid_steps(void) {
+  printf("\n7. fluid.model lighthill against morison: N = 81, every shape computed, warm,\n"
+         "   us per RK4 step\n");
+  const char *gname[4] = {"propulsion", "turning", "submergence", "spiral"};
+  for (int g = 0; g < 4; g++) {
+    an_config c = config(g, 81);
+    int steps;
+    double us[2];
+    for (int k = 0; k < 2; k++) {
+      c.fluid.model = k ? AN_FLUID_LIGHTHILL : AN_FLUID_MORISON;
+      us[k] = 1e6 * timed(&c, 10.0, 9, 0, 0, &steps) / steps;
+    }
+    printf("   %-12s morison %8.2f  lighthill %8.2f us/step  %6.3f x\n", gname[g], us[0], us[1],
+           us[1] / us[0]);
+  }
+}
+
 /* Print the tables. */
 int main(int argc, char **argv) {
   int quick = argc > 1 && !strcmp(argv[1], "--quick");
@@ -217,5 +237,6 @@ int main(int argc, char **argv) {
   }
   run_loop();
   strain_steps();
+  fluid_steps();
   return 0;
 }
