@@ -11,6 +11,7 @@
 #include "anguilla.h"
 #include "coefficients.h"
 #include "plot.h"
+#include "signals.h"
 #include "sweep.h"
 #include "view.h"
 
@@ -119,24 +120,6 @@ static void progress_clear(progress_state *b) {
   b->len = 0;
 }
 
-/* The signal that asked the run to stop (SIGINT, SIGTERM), 0 while none came. */
-static volatile sig_atomic_t stop_signal = 0;
-
-/* Signal handler: records which signal came, nothing else. */
-static void on_stop_signal(int sig) { stop_signal = sig; }
-
-/* Catch SIGINT and SIGTERM once: the run then ends after the current step with
- * its files complete (exit 1); a second one has the default action. */
-static void catch_stop_signals(void) {
-  struct sigaction sa;
-  memset(&sa, 0, sizeof sa);
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESTART | SA_RESETHAND;
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
-}
-
 /* A real-time factor: "2009 x", "0.031 x". */
 static void rt_factor(double f, char *buf, size_t n) {
   if (f >= 100) snprintf(buf, n, "%.0f x", f);
@@ -233,9 +216,9 @@ static int cmd_run(int argc, char **argv) {
     an_config_free(&cfg);
     return 2;
   }
-  catch_stop_signals();
+  app_catch_stop_signals();
   progress_state bar = {!quiet && isatty(2), quiet, now(), now(), 0, 0};
-  an_run_options opt = {&stop_signal, progress, &bar};
+  an_run_options opt = {&app_stop, progress, &bar};
   an_run_summary sum;
   int rc = an_run(&cfg, sink, &opt, &sum, err, sizeof err);
   progress_clear(&bar);
@@ -254,7 +237,7 @@ static int cmd_run(int argc, char **argv) {
             sum.status);
   if (!quiet && sum.outcome == AN_RUN_OK) print_report(cfg_path, outdir, &sum);
   an_run_summary_free(&sum);
-  if (plot && sum.outcome != AN_RUN_IO && !stop_signal) { /* the figures of what was written */
+  if (plot && sum.outcome != AN_RUN_IO && !app_stop) { /* the figures of what was written */
     int prc = plot_run_dir(outdir, NULL, quiet);
     if (!rc) rc = prc;
   }

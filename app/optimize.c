@@ -71,11 +71,11 @@ int optimize_command(int argc, char **argv) {
     an_optimize_free(o);
     return 2;
   }
-  sweep_catch_signals();
+  app_catch_stop_signals();
   double best = 0, t0 = sweep_now();
-  int evals = 0, rc = an_optimize_run(o, outdir, &sweep_stop, &best, &evals, err, sizeof err);
+  int evals = 0, rc = an_optimize_run(o, outdir, &app_stop, &best, &evals, err, sizeof err);
   if (rc) fprintf(stderr, "anguilla optimize: %s: %s\n", path, err);
-  else if (sweep_stop)
+  else if (app_stop)
     fprintf(stderr, "anguilla optimize: %s: stopped by a signal after %d evaluations; best.yaml "
             "is the best so far\n", path, evals);
   else if (!quiet)
@@ -83,5 +83,5 @@ int optimize_command(int argc, char **argv) {
            "in %.3g s (history in %s/history.csv)\n", path, outdir, best, evals,
            sweep_now() - t0, outdir);
   an_optimize_free(o);
-  return rc || sweep_stop ? 1 : 0;
+  return rc || app_stop ? 1 : 0;
 }

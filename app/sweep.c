@@ -33,22 +33,6 @@ static const char *SWEEP_HELP =
     "SIGINT or SIGTERM (exit 1), the same command resumes the sweep.  Under\n"
     "`mpirun -n R anguilla-mpi sweep ...` the ranks share the runs.\n";
 
-volatile sig_atomic_t sweep_stop = 0;
-
-/* Signal handler: records which signal came. */
-static void on_signal(int sig) { sweep_stop = sig; }
-
-/* Catch SIGINT and SIGTERM once. */
-void sweep_catch_signals(void) {
-  struct sigaction sa;
-  memset(&sa, 0, sizeof sa);
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESTART | SA_RESETHAND;
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
-}
-
 /* Seconds on a monotonic clock. */
 double sweep_now(void) {
   struct timespec ts;
@@ -128,7 +112,7 @@ static int show_run(const an_sweep *s, const char *path, const char *arg) {
 /* The threads of this process until they are done, the progress meanwhile. */
 static int run_local(const an_sweep *s, an_results *r, const char *outdir, int jobs,
                      progress *pg) {
-  an_pool *p = an_pool_start(s, r, outdir, jobs, &sweep_stop);
+  an_pool *p = an_pool_start(s, r, outdir, jobs, &app_stop);
   if (!p) {
     fprintf(stderr, "anguilla sweep: cannot start %d threads\n", jobs);
     return -1;
@@ -148,7 +132,7 @@ enum { TAG_READY = 1, TAG_ROW = 2, TAG_DONE = 3, TAG_TASK = 4 };
  * some on its own thread, add every row. */
 static int mpi_coordinate(const an_sweep *s, an_results *r, const char *outdir, int size,
                           progress *pg) {
-  an_pool *p = an_pool_start(s, r, outdir, 1, &sweep_stop);
+  an_pool *p = an_pool_start(s, r, outdir, 1, &app_stop);
   if (!p) return -1;
   int done = 0, rc = 0, cap = 0;
   char *buf = NULL;
@@ -189,7 +173,7 @@ static void mpi_work(const an_sweep *s, const char *outdir) {
     MPI_Recv(&i, 1, MPI_INT, 0, TAG_TASK, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     inflight--;
     char *row = NULL;
-    if (i < 0 || sweep_stop || an_sweep_do(s, i, outdir, &sweep_stop, &row)) continue;
+    if (i < 0 || app_stop || an_sweep_do(s, i, outdir, &app_stop, &row)) continue;
     if (!row) continue;
     MPI_Send(row, (int)strlen(row), MPI_CHAR, 0, TAG_ROW, MPI_COMM_WORLD);
     free(row);
@@ -235,7 +219,7 @@ static int run_sweep(const an_sweep *s, const char *path, const char *outdir, in
     rc = 1;
   } else if (have < n) {
     fprintf(stderr, "anguilla sweep: %s: %s after %d of %d runs; the same command resumes\n",
-            path, sweep_stop == SIGINT ? "stopped by SIGINT" : sweep_stop == SIGTERM
+            path, app_stop == SIGINT ? "stopped by SIGINT" : app_stop == SIGTERM
                   ? "stopped by SIGTERM" : "incomplete", have, n);
     rc = 1;
   } else if (an_results_finish(r, err, sizeof err)) {
@@ -303,7 +287,7 @@ int sweep_command(int argc, char **argv) {
   } else if (show) {
     rc = rank == 0 ? show_run(s, path, show) : 0;
   } else {
-    sweep_catch_signals();
+    app_catch_stop_signals();
     rc = run_sweep(s, path, outdir, jobs, quiet, rank, size);
   }
   an_sweep_free(s);

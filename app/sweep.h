@@ -3,17 +3,13 @@
 #ifndef ANGUILLA_APP_SWEEP_H
 #define ANGUILLA_APP_SWEEP_H
 
-#include <signal.h>
+#include "signals.h" /* app_stop: SIGINT and SIGTERM */
 
 /* `anguilla sweep SWEEP.yaml [-o OUTDIR] [--jobs J] [--quiet] [--show INDEX]`. */
 int sweep_command(int argc, char **argv);
 /* `anguilla optimize OPT.yaml [-o OUTDIR] [--jobs J] [--quiet]`. */
 int optimize_command(int argc, char **argv);
 
-/* The signal that asked the sweep to stop, 0 while none came. */
-extern volatile sig_atomic_t sweep_stop;
-/* Catch SIGINT and SIGTERM once into sweep_stop. */
-void sweep_catch_signals(void);
 /* Seconds on a monotonic clock. */
 double sweep_now(void);
 /* The processors online (the default of --jobs). */
