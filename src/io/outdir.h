@@ -4,6 +4,10 @@
 
 #include <stddef.h>
 
+#define AN_OUTDIR_MAX 4000 /* longest output directory name (the sinks' paths have room for it) */
+
+/* 0 when dir is short enough for the sinks' paths, else -1 with a message. */
+int an_outdir_name_ok(const char *dir, char *err, size_t errlen);
 /* Make directory dir with its parents and lock it for one run (flock):
  * the descriptor, or -1 with a message in err. */
 int an_outdir_lock(const char *dir, char *err, size_t errlen);

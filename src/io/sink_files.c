@@ -67,6 +67,13 @@ static int mkdirs(const char *dir) {
   return 0;
 }
 
+/* Whether dir is short enough for the sinks' paths (0), else -1 and why. */
+int an_outdir_name_ok(const char *dir, char *err, size_t errlen) {
+  if (strlen(dir) < AN_OUTDIR_MAX) return 0;
+  snprintf(err, errlen, "%.60s...: the output directory's name is too long", dir);
+  return -1;
+}
+
 /* Make directory dir with its parents and lock it for one run (flock):
  * the descriptor, or -1 with a message in err. */
 int an_outdir_lock(const char *dir, char *err, size_t errlen) {
@@ -243,10 +250,7 @@ static void files_destroy(an_sink *s) {
 
 /* A files sink for directory dir (made at the run's start). */
 an_sink *an_sink_files(const char *dir, char *err, size_t errlen) {
-  if (strlen(dir) >= 4000) {
-    snprintf(err, errlen, "%.60s...: the output directory's name is too long", dir);
-    return NULL;
-  }
+  if (an_outdir_name_ok(dir, err, errlen)) return NULL;
   files_sink *o = calloc(1, sizeof *o);
   if (!o) { snprintf(err, errlen, "out of memory"); return NULL; }
   o->base.begin = files_begin;

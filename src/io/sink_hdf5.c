@@ -265,10 +265,7 @@ static void h5_destroy(an_sink *s) {
 
 /* An HDF5 sink for directory dir (made at the run's start). */
 an_sink *an_sink_hdf5(const char *dir, char *err, size_t errlen) {
-  if (strlen(dir) >= 4000) {
-    snprintf(err, errlen, "%.60s...: the output directory's name is too long", dir);
-    return NULL;
-  }
+  if (an_outdir_name_ok(dir, err, errlen)) return NULL;
   hdf5_sink *o = calloc(1, sizeof *o);
   if (o) o->mem = an_sink_memory();
   if (!o || !o->mem) {
