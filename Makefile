@@ -14,6 +14,14 @@ HDF5_CFLAGS := $(shell pkg-config --cflags hdf5 2>/dev/null)
 HDF5_SONAME := $(shell f=$$(pkg-config --variable=libdir hdf5 2>/dev/null); \
                  for d in $$f $$(pkg-config --libs-only-L hdf5 2>/dev/null | sed 's/-L//g'); do \
                  objdump -p $$d/libhdf5.so 2>/dev/null | sed -n 's/ *SONAME *//p'; done | head -1)
+# the anguilla program links Debian's libhdf5.a in where it is (app/h5linked.c:
+# no load of the shared library and its 35 dependencies per hdf5 run);
+# HDF5_LINKED= (empty) keeps the load for the program too
+HDF5_LINKED ?= $(shell for d in $$(pkg-config --libs-only-L hdf5 2>/dev/null | sed 's/-L//g') \
+                 /usr/lib/$$($(CC) -print-multiarch 2>/dev/null)/hdf5/serial; do \
+                 [ -f $$d/libhdf5.a ] && { echo $$d/libhdf5.a; break; }; done)
+APP_H5   = $(if $(HDF5_LINKED),-DAN_HDF5_LINKED)
+APP_LIBS = $(if $(HDF5_LINKED),$(HDF5_LINKED) -lsz -lz)
 override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS) $(if $(HDF5_SONAME),-DAN_HDF5_SONAME='"$(HDF5_SONAME)"')
 LDLIBS   = -lyaml -lgsl -lgslcblas -lnlopt -ldl -lm -pthread
 BUILD   ?= build
@@ -45,14 +53,14 @@ $(BUILD)/obj/%.o: src/%.c $(LIB_HDR)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
 $(BUILD)/obj/app_%.o: app/%.c $(LIB_HDR) $(wildcard app/*.h) | $(BUILD)/obj
-	$(CC) $(CFLAGS) -c $< -o $@
+	$(CC) $(CFLAGS) $(APP_H5) -c $< -o $@
 $(BUILD)/pic/%.o: src/%.c $(LIB_HDR)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -fPIC -fvisibility=default -c $< -o $@
 $(BUILD)/libanguilla.a: $(LIB_OBJ)
 	ar rcs $@ $^
 $(BUILD)/anguilla: $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a
-	$(CC) $(CFLAGS) $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_LIBS) $(LDLIBS) -o $@
 # anguilla view's page: viewer/ and three.js (Debian's libjs-three) as C arrays
 THREE_DIR ?= /usr/share/javascript/three
 VIEW_ASSETS = view_page_html viewer/page.html view_app_js viewer/view.js \
@@ -116,9 +124,9 @@ $(BUILD)/obj:
 # the MPI variant build/anguilla-mpi (MPI_BIN), only where mpicc is (docs/sweeps.md)
 $(BUILD)/obj/mpi/app_%.o: app/%.c $(LIB_HDR) $(wildcard app/*.h)
 	@mkdir -p $(dir $@)
-	$(MPICC) $(CFLAGS) -DAN_MPI -c $< -o $@
+	$(MPICC) $(CFLAGS) $(APP_H5) -DAN_MPI -c $< -o $@
 $(BUILD)/anguilla-mpi: $(patsubst app/%.c,$(BUILD)/obj/mpi/app_%.o,$(APP_SRC)) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a
-	$(MPICC) $(CFLAGS) $^ $(LDLIBS) -o $@
+	$(MPICC) $(CFLAGS) $^ $(APP_LIBS) $(LDLIBS) -o $@
 mpi: $(BUILD)/anguilla-mpi
 
 # every test program (the CLI tests need build/anguilla), then the installed

@@ -4,6 +4,7 @@
  * OUTDIR/results.csv; a stopped sweep resumes with the same command. */
 #define _POSIX_C_SOURCE 200809L
 
+#include <malloc.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -44,6 +45,17 @@ double sweep_now(void) {
 int sweep_cores(void) {
   long n = sysconf(_SC_NPROCESSORS_ONLN);
   return n > 0 ? (int)n : 1;
+}
+
+/* Keep freed memory in the process for the next run: glibc would give each
+ * run's few MB back to the kernel and fault them in again for the next (a
+ * page fault costs microseconds on a virtual machine: 40 % of a 10 s
+ * propulsion run in a sweep; docs/performance.md "Sweeps"). */
+void sweep_keep_memory(void) {
+#if defined(M_TRIM_THRESHOLD) && defined(M_MMAP_THRESHOLD)
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+#endif
 }
 
 /* The value of --jobs. */
@@ -136,7 +148,7 @@ static int mpi_coordinate(const an_sweep *s, an_results *r, const char *outdir, 
   if (!p) return -1;
   int done = 0, rc = 0, cap = 0;
   char *buf = NULL;
-  struct timespec nap = {0, 100000};
+  struct timespec nap = {0, 1000000}; /* 1 ms: each worker has a run in hand */
   while (done < size - 1 || !an_pool_idle(p)) {
     int flag = 0;
     MPI_Status st;
@@ -288,6 +300,7 @@ int sweep_command(int argc, char **argv) {
     rc = rank == 0 ? show_run(s, path, show) : 0;
   } else {
     app_catch_stop_signals();
+    sweep_keep_memory();
     rc = run_sweep(s, path, outdir, jobs, quiet, rank, size);
   }
   an_sweep_free(s);

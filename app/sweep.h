@@ -14,6 +14,8 @@ int optimize_command(int argc, char **argv);
 double sweep_now(void);
 /* The processors online (the default of --jobs). */
 int sweep_cores(void);
+/* Keep freed memory for the next run (malloc's trim and mmap thresholds). */
+void sweep_keep_memory(void);
 /* Read the value of --jobs; -1 with a message when it is not a count >= 1. */
 int sweep_jobs_arg(const char *cmd, const char *v);
 

@@ -129,7 +129,7 @@ densities(const an_model *restrict m, const struct an_shape *restrict s, const a
 
 /* The densities for model m's fluid and kinematics (head.c's kernel, its
  * variants chosen once). */
-static void densities_of(const an_model *m, const struct an_shape *s, const an_headvel *hv,
+static AN_HOT void densities_of(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                          const double *acc, double *out) {
   const int lh = m->cfg.fluid.model == AN_FLUID_LIGHTHILL, st = m->priv->strain;
   if (acc) {

@@ -15,7 +15,7 @@
  * (4th-order Magnus), (5, 8, -1)/24 and 1/96 for the half.  The law is first
  * copied into arrays of components (kt: 9 x npoint) so that the pass over the
  * intervals vectorises. */
-static void magnus_all(const an_model *m, const double *restrict K, const double *restrict Kd,
+static AN_HOT void magnus_all(const an_model *m, const double *restrict K, const double *restrict Kd,
                        const double *restrict Kdd, double *restrict kt, double *restrict om) {
   const int n = m->nnode - 1, NS = 2 * n, P = m->npoint;
   for (int p = 0; p < P; p++)
@@ -216,7 +216,7 @@ inertia_points(const an_model *m, int P, const double *restrict S, const double 
 /* The body's shape at time t: R_e, r_e and their exact time derivatives at every
  * point, then II (eqs. 54, 57) and its Cholesky factor; the stretch-shear path
  * (Gamma imposed) is chosen once per shape. */
-void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape *s) {
+AN_HOT void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape *s) {
   an_gait_eval(m, wk, t, wk->K, wk->Kd, wk->Kdd);
   const int strain = m->priv->strain;
   if (strain) an_strain_eval(m, wk, t, wk->gt);

@@ -2,8 +2,25 @@
  * that read the state are in forward.c, the time steps in integrate.c. */
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 #include "engine.h"
+
+#define HUGE_PAGE ((size_t)2 << 20)
+
+/* Memory for a large cache, on 2 MB pages where the kernel offers them
+ * (madvise): first touched a few 4 kB pages at a time, the phase slots of a
+ * 10 s run cost 900 page faults, a third of the run on a virtual machine. */
+static void *alloc_cache(size_t bytes) {
+  if (bytes < HUGE_PAGE / 2) return malloc(bytes);
+  void *p = NULL;
+  size_t len = (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE;
+  if (posix_memalign(&p, HUGE_PAGE, len)) return NULL;
+#ifdef MADV_HUGEPAGE
+  madvise(p, len, MADV_HUGEPAGE); /* advice only: 4 kB pages if refused */
+#endif
+  return p;
+}
 
 /* Build the immutable model: mesh, sections, fluid coefficients, gait tables. */
 an_model *an_model_create(const an_config *cfg, char *err, size_t errlen) {
@@ -86,7 +103,7 @@ an_data *an_data_create(const an_model *m) {
   size_t per = (size_t)AN_S_N * P;
   if (m->nslot > 0 && (size_t)m->nslot * per * sizeof(double) <= AN_PCACHE_BYTES) {
     wk->pslot = calloc((size_t)m->nslot, sizeof(struct an_shape));
-    double *pb = calloc((size_t)m->nslot * per, sizeof(double));
+    double *pb = alloc_cache((size_t)m->nslot * per * sizeof(double));
     if (wk->pslot && pb) {
       wk->npslot = m->nslot;
       for (int k = 0; k < m->nslot; k++) wk->pslot[k].S = pb + (size_t)k * per;

@@ -191,7 +191,7 @@ void an_so3_step(const double W[3], const double Wd[3], const double Wdd[3],
  * component k of step q): E (9 x n), j (3 x n), jd (3 x n).  The series of
  * an_so3_coeffs in one branch-free pass (vectorised), then the closed forms
  * for the rare steps with theta^2 >= 0.5. */
-void an_so3_steps(int n, const double *restrict W, const double *restrict Wd,
+AN_HOT void an_so3_steps(int n, const double *restrict W, const double *restrict Wd,
                   const double *restrict Wdd, double *restrict E, double *restrict j,
                   double *restrict jd) {
 #pragma GCC ivdep

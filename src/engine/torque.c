@@ -56,7 +56,7 @@ static void add_fluxes(const an_model *m, an_work *wk, const struct an_shape *s,
 /* n and C along X in the head frame into wk->np, wk->Cp; n' and C' into
  * wk->nd, wk->tau (tau is overwritten by C').  tow (head frame, NULL: none):
  * the wrench a tow applies at the head, which n(0), C(0) then carry. */
-void an_torque_loop(const an_model *m, an_work *wk, const struct an_shape *s,
+AN_HOT void an_torque_loop(const an_model *m, an_work *wk, const struct an_shape *s,
                     const an_headvel *hv, const double acc[6], const double *tow) {
   an_wrench_densities(m, s, hv, acc, wk->out);
   const int P = m->npoint;

@@ -17,21 +17,14 @@
 #include <unistd.h>
 
 #include "anguilla.h"
+#include "h5api.h"
 #include "outdir.h"
 
-/* libhdf5, loaded when a run first needs it (dlopen): linked in, its 40
- * libraries would cost every start of the program 30 ms. */
-#define H5_FUNCTIONS(X)                                                                  \
-  X(H5open) X(H5Tcopy) X(H5Screate) X(H5Tset_size) X(H5Tset_cset) X(H5Acreate2)          \
-  X(H5Awrite) X(H5Aclose) X(H5Sclose) X(H5Tclose) X(H5Gcreate2) X(H5Screate_simple)      \
-  X(H5Dcreate2) X(H5Dwrite) X(H5Dclose) X(H5Gclose) X(H5Eset_auto2) X(H5Fcreate)         \
-  X(H5Fclose) X(H5Aexists) X(H5Aopen) X(H5Aget_type) X(H5Tget_class)                    \
-  X(H5Tis_variable_str) X(H5Tget_cset) X(H5Aread) X(H5free_memory) X(H5Fopen)           \
-  X(H5Lexists) X(H5Gopen2) X(H5Dopen2) X(H5Dget_space) X(H5Sget_simple_extent_ndims)    \
-  X(H5Sget_simple_extent_dims) X(H5Dread)
-#define H5_POINTER(f) __typeof__(f) *f;
+/* libhdf5: the program's own (h5api.h), or loaded when a run first needs it
+ * (dlopen): linked into the library, its 35 libraries would cost every start
+ * of a program that uses it 20 ms. */
 static struct {
-  H5_FUNCTIONS(H5_POINTER)
+  struct an_h5_api f;
   hid_t c_s1, f64le, native_double; /* H5T_C_S1, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE */
   int state;                        /* 0 not tried, 1 loaded, -1 not found */
   char why[300];
@@ -44,16 +37,24 @@ static pthread_mutex_t h5_lock = PTHREAD_MUTEX_INITIALIZER;
 #define AN_HDF5_SONAME "libhdf5_serial.so.103"
 #endif
 
-/* The value of the library's global type id NAME (after H5open). */
-static int h5_type(void *lib, const char *name, hid_t *out) {
-  const hid_t *p = dlsym(lib, name);
-  if (p) *out = *p;
-  return p ? 0 : -1;
+/* The table's functions work and its type ids are read (after H5open). */
+static int h5_init(void) {
+  if (h5.f.H5open() < 0) return -1;
+  h5.c_s1 = *h5.f.c_s1;
+  h5.f64le = *h5.f.f64le;
+  h5.native_double = *h5.f.native_double;
+  return 0;
 }
 
-/* dlopen libhdf5 (the soname the build found, then the usual ones) and
- * resolve what the sink uses. */
+/* libhdf5: the program's (an_h5_linked), else dlopen'ed (the soname the
+ * build found, then the usual ones) and what the sink uses resolved. */
 static void h5_load(void) {
+  if (&an_h5_linked) {
+    h5.f = an_h5_linked;
+    h5.state = h5_init() ? -1 : 1;
+    if (h5.state < 0) snprintf(h5.why, sizeof h5.why, "output.format: hdf5: H5open failed");
+    return;
+  }
   const char *names[] = {AN_HDF5_SONAME, "libhdf5_serial.so.103", "libhdf5.so.103",
                          "libhdf5_serial.so", "libhdf5.so"};
   void *lib = NULL;
@@ -66,12 +67,12 @@ static void h5_load(void) {
     return;
   }
   int bad = 0;
-#define H5_RESOLVE(f) bad |= !(*(void **)&h5.f = dlsym(lib, #f));
-  H5_FUNCTIONS(H5_RESOLVE)
-  if (!bad) bad = h5.H5open() < 0 || h5_type(lib, "H5T_C_S1_g", &h5.c_s1) ||
-                  h5_type(lib, "H5T_IEEE_F64LE_g", &h5.f64le) ||
-                  h5_type(lib, "H5T_NATIVE_DOUBLE_g", &h5.native_double);
-  if (bad) {
+#define H5_RESOLVE(fn) bad |= !(*(void **)&h5.f.fn = dlsym(lib, #fn));
+  AN_H5_FUNCTIONS(H5_RESOLVE)
+#undef H5_RESOLVE
+  bad |= !(h5.f.c_s1 = dlsym(lib, "H5T_C_S1_g")) || !(h5.f.f64le = dlsym(lib, "H5T_IEEE_F64LE_g")) ||
+         !(h5.f.native_double = dlsym(lib, "H5T_NATIVE_DOUBLE_g"));
+  if (bad || h5_init()) {
     snprintf(h5.why, sizeof h5.why, "output.format: hdf5: %s lacks a function anguilla needs",
              AN_HDF5_SONAME);
     h5.state = -1;
@@ -148,15 +149,15 @@ char *an_run_summary_json(const an_run_summary *s, int with_wall) {
 
 /* Attribute name = the string value on object obj; 0 or -1. */
 static int put_string_attr(hid_t obj, const char *name, const char *value) {
-  hid_t ty = h5.H5Tcopy(h5.c_s1), sp = h5.H5Screate(H5S_SCALAR), a = -1;
+  hid_t ty = h5.f.H5Tcopy(h5.c_s1), sp = h5.f.H5Screate(H5S_SCALAR), a = -1;
   int rc = -1;
-  if (ty >= 0 && sp >= 0 && h5.H5Tset_size(ty, H5T_VARIABLE) >= 0 &&
-      h5.H5Tset_cset(ty, H5T_CSET_UTF8) >= 0 &&
-      (a = h5.H5Acreate2(obj, name, ty, sp, H5P_DEFAULT, H5P_DEFAULT)) >= 0)
-    rc = h5.H5Awrite(a, ty, &value) < 0 ? -1 : 0;
-  if (a >= 0) h5.H5Aclose(a);
-  if (sp >= 0) h5.H5Sclose(sp);
-  if (ty >= 0) h5.H5Tclose(ty);
+  if (ty >= 0 && sp >= 0 && h5.f.H5Tset_size(ty, H5T_VARIABLE) >= 0 &&
+      h5.f.H5Tset_cset(ty, H5T_CSET_UTF8) >= 0 &&
+      (a = h5.f.H5Acreate2(obj, name, ty, sp, H5P_DEFAULT, H5P_DEFAULT)) >= 0)
+    rc = h5.f.H5Awrite(a, ty, &value) < 0 ? -1 : 0;
+  if (a >= 0) h5.f.H5Aclose(a);
+  if (sp >= 0) h5.f.H5Sclose(sp);
+  if (ty >= 0) h5.f.H5Tclose(ty);
   return rc;
 }
 
@@ -166,7 +167,7 @@ static int write_table(hid_t f, const an_sink *mem, an_table k) {
   const char *const *cols = NULL;
   const double *v = an_sink_memory_table(mem, k, &nrow, &ncol, &cols);
   if (!v) return 0; /* the run has no such table */
-  hid_t g = h5.H5Gcreate2(f, an_table_name(k), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  hid_t g = h5.f.H5Gcreate2(f, an_table_name(k), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (g < 0) return -1;
   size_t len = 1;
   for (int j = 0; j < ncol; j++) len += strlen(cols[j]) + 1;
@@ -181,18 +182,18 @@ static int write_table(hid_t f, const an_sink *mem, an_table k) {
   hsize_t dim = (hsize_t)nrow;
   for (int j = 0; j < ncol && !rc; j++) {
     for (int i = 0; i < nrow; i++) col[i] = v[(size_t)i * (size_t)ncol + (size_t)j];
-    hid_t sp = h5.H5Screate_simple(1, &dim, NULL), d = -1;
+    hid_t sp = h5.f.H5Screate_simple(1, &dim, NULL), d = -1;
     rc = -1;
     if (sp >= 0 &&
-        (d = h5.H5Dcreate2(g, cols[j], h5.f64le, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) >= 0 &&
-        h5.H5Dwrite(d, h5.native_double, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) >= 0)
+        (d = h5.f.H5Dcreate2(g, cols[j], h5.f64le, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) >= 0 &&
+        h5.f.H5Dwrite(d, h5.native_double, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) >= 0)
       rc = put_string_attr(d, "units", unit_of(cols[j]));
-    if (d >= 0) h5.H5Dclose(d);
-    if (sp >= 0) h5.H5Sclose(sp);
+    if (d >= 0) h5.f.H5Dclose(d);
+    if (sp >= 0) h5.f.H5Sclose(sp);
   }
   free(names);
   free(col);
-  h5.H5Gclose(g);
+  h5.f.H5Gclose(g);
   return rc;
 }
 
@@ -224,12 +225,12 @@ static int h5_write(an_sink *s, const an_run_summary *sum, char *err, size_t err
   snprintf(tmp, sizeof tmp, "%s/.run.h5.tmp", o->dir);
   snprintf(fin, sizeof fin, "%s/run.h5", o->dir);
   char *json = an_run_summary_json(sum, 1);
-  h5.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported here, one line */
-  hid_t f = json ? h5.H5Fcreate(tmp, 0x0002u /* H5F_ACC_TRUNC */, H5P_DEFAULT, H5P_DEFAULT) : -1;
+  h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported here, one line */
+  hid_t f = json ? h5.f.H5Fcreate(tmp, 0x0002u /* H5F_ACC_TRUNC */, H5P_DEFAULT, H5P_DEFAULT) : -1;
   int rc = f < 0 || put_string_attr(f, "config", o->config) ||
            put_string_attr(f, "summary", json);
   for (int k = 0; k < AN_NTAB && !rc; k++) rc = write_table(f, o->mem, (an_table)k);
-  if (f >= 0 && h5.H5Fclose(f) < 0) rc = -1;
+  if (f >= 0 && h5.f.H5Fclose(f) < 0) rc = -1;
   free(json);
   if (rc) {
     int e = errno;
@@ -286,22 +287,22 @@ an_sink *an_sink_hdf5(const char *dir, char *err, size_t errlen) {
 
 /* The string attribute name of object obj (malloc'd), or NULL. */
 static char *get_string_attr(hid_t obj, const char *name) {
-  if (h5.H5Aexists(obj, name) <= 0) return NULL;
-  hid_t a = h5.H5Aopen(obj, name, H5P_DEFAULT), ty = a >= 0 ? h5.H5Aget_type(a) : -1, mt = -1;
+  if (h5.f.H5Aexists(obj, name) <= 0) return NULL;
+  hid_t a = h5.f.H5Aopen(obj, name, H5P_DEFAULT), ty = a >= 0 ? h5.f.H5Aget_type(a) : -1, mt = -1;
   char *out = NULL;
-  if (ty >= 0 && h5.H5Tget_class(ty) == H5T_STRING && h5.H5Tis_variable_str(ty) > 0) {
-    mt = h5.H5Tcopy(h5.c_s1);
-    h5.H5Tset_size(mt, H5T_VARIABLE);
-    h5.H5Tset_cset(mt, h5.H5Tget_cset(ty));
+  if (ty >= 0 && h5.f.H5Tget_class(ty) == H5T_STRING && h5.f.H5Tis_variable_str(ty) > 0) {
+    mt = h5.f.H5Tcopy(h5.c_s1);
+    h5.f.H5Tset_size(mt, H5T_VARIABLE);
+    h5.f.H5Tset_cset(mt, h5.f.H5Tget_cset(ty));
     char *p = NULL;
-    if (h5.H5Aread(a, mt, &p) >= 0 && p) {
+    if (h5.f.H5Aread(a, mt, &p) >= 0 && p) {
       out = strdup(p);
-      h5.H5free_memory(p);
+      h5.f.H5free_memory(p);
     }
   }
-  if (mt >= 0) h5.H5Tclose(mt);
-  if (ty >= 0) h5.H5Tclose(ty);
-  if (a >= 0) h5.H5Aclose(a);
+  if (mt >= 0) h5.f.H5Tclose(mt);
+  if (ty >= 0) h5.f.H5Tclose(ty);
+  if (a >= 0) h5.f.H5Aclose(a);
   return out;
 }
 
@@ -310,10 +311,10 @@ static char *get_string_attr(hid_t obj, const char *name) {
 char *an_hdf5_read_attr(const char *path, const char *name, char *err, size_t errlen) {
   if (h5_ready(err, errlen)) return NULL;
   pthread_mutex_lock(&h5_lock);
-  h5.H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-  hid_t f = h5.H5Fopen(path, 0x0000u /* H5F_ACC_RDONLY */, H5P_DEFAULT);
+  h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  hid_t f = h5.f.H5Fopen(path, 0x0000u /* H5F_ACC_RDONLY */, H5P_DEFAULT);
   char *s = f >= 0 ? get_string_attr(f, name) : NULL;
-  if (f >= 0) h5.H5Fclose(f);
+  if (f >= 0) h5.f.H5Fclose(f);
   pthread_mutex_unlock(&h5_lock);
   if (f < 0) {
     snprintf(err, errlen, "%s: not an HDF5 file that can be read", path);
@@ -329,15 +330,15 @@ char *an_hdf5_read_attr(const char *path, const char *name, char *err, size_t er
  * -1 with a message in err. */
 static int read_table(const char *path, an_table k, int *nrow, int *ncol, char ***cols,
                       double **v, char *err, size_t errlen) {
-  h5.H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-  hid_t f = h5.H5Fopen(path, 0x0000u /* H5F_ACC_RDONLY */, H5P_DEFAULT);
+  h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  hid_t f = h5.f.H5Fopen(path, 0x0000u /* H5F_ACC_RDONLY */, H5P_DEFAULT);
   if (f < 0) {
     snprintf(err, errlen, "%s: not an HDF5 file that can be read", path);
     return -1;
   }
   const char *gname = an_table_name(k);
-  if (h5.H5Lexists(f, gname, H5P_DEFAULT) <= 0) { h5.H5Fclose(f); return 1; }
-  hid_t g = h5.H5Gopen2(f, gname, H5P_DEFAULT);
+  if (h5.f.H5Lexists(f, gname, H5P_DEFAULT) <= 0) { h5.f.H5Fclose(f); return 1; }
+  hid_t g = h5.f.H5Gopen2(f, gname, H5P_DEFAULT);
   char *names = g >= 0 ? get_string_attr(g, "columns") : NULL;
   int rc = -1;
   if (!names) {
@@ -358,20 +359,20 @@ static int read_table(const char *path, an_table k, int *nrow, int *ncol, char *
   *cols = c;
   *ncol = n;
   for (int j = 0; j < n; j++) {
-    hid_t d = h5.H5Dopen2(g, c[j], H5P_DEFAULT), sp = d >= 0 ? h5.H5Dget_space(d) : -1;
+    hid_t d = h5.f.H5Dopen2(g, c[j], H5P_DEFAULT), sp = d >= 0 ? h5.f.H5Dget_space(d) : -1;
     hsize_t dim = 0;
-    int ok = sp >= 0 && h5.H5Sget_simple_extent_ndims(sp) == 1 &&
-             h5.H5Sget_simple_extent_dims(sp, &dim, NULL) == 1;
+    int ok = sp >= 0 && h5.f.H5Sget_simple_extent_ndims(sp) == 1 &&
+             h5.f.H5Sget_simple_extent_dims(sp, &dim, NULL) == 1;
     if (ok && j == 0) {
       *nrow = (int)dim;
       if (!(*v = malloc(sizeof(double) * (dim ? dim : 1) * (size_t)n))) ok = 0;
     }
     double *col = ok && (int)dim == *nrow ? malloc(sizeof(double) * (dim ? dim : 1)) : NULL;
-    ok = col && h5.H5Dread(d, h5.native_double, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) >= 0;
+    ok = col && h5.f.H5Dread(d, h5.native_double, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) >= 0;
     for (hsize_t i = 0; ok && i < dim; i++) (*v)[i * (size_t)n + (size_t)j] = col[i];
     free(col);
-    if (sp >= 0) h5.H5Sclose(sp);
-    if (d >= 0) h5.H5Dclose(d);
+    if (sp >= 0) h5.f.H5Sclose(sp);
+    if (d >= 0) h5.f.H5Dclose(d);
     if (!ok) {
       snprintf(err, errlen, "%s: %s/%s: not a readable 1-D dataset of %d numbers", path, gname,
                c[j], *nrow);
@@ -388,8 +389,8 @@ out:
     *nrow = *ncol = 0;
   }
   free(names);
-  if (g >= 0) h5.H5Gclose(g);
-  h5.H5Fclose(f);
+  if (g >= 0) h5.f.H5Gclose(g);
+  h5.f.H5Fclose(f);
   return rc;
 }
 
