@@ -3,9 +3,10 @@
 #           | shared | install PREFIX=... | python (docs/python.md)
 CC      ?= cc
 CFLAGS  ?= -O3 -g
-# Portable by default (any x86-64, aarch64): `make ARCH=-mavx2` opts in to
-# AVX2 (docs/performance.md: the cost, and the same bits either way: ISO C
-# mode contracts no FMA and no reduction is reordered)
+# Portable by default (any x86-64, aarch64), with AVX2 copies of the hot
+# kernels chosen when the program loads (x86-64, GCC: src/engine/an_math.h
+# AN_HOT); ARCH=-mavx2 builds everything for AVX2, ARCH=-DAN_NO_DISPATCH
+# nothing (docs/performance.md: the same bits either way, make arch-check)
 ARCH    ?=
 LAYERS   = engine chain config io run sweep
 # libhdf5 is loaded when a run writes or reads run.h5 (src/io/sink_hdf5.c):
@@ -106,12 +107,15 @@ test-install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
 # the portable build and the AVX2 one give the same bytes on the four examples
 arch-check: $(BUILD)/anguilla
 	$(MAKE) --no-print-directory BUILD=$(BUILD)-avx2 ARCH=-mavx2 $(BUILD)-avx2/anguilla
+	$(MAKE) --no-print-directory BUILD=$(BUILD)-portable ARCH=-DAN_NO_DISPATCH $(BUILD)-portable/anguilla
 	@for e in examples/*.yaml; do n=$$(basename $$e .yaml); \
-	  $(BUILD)/anguilla run $$e -o $(BUILD)/arch/portable/$$n -q && \
-	  $(BUILD)-avx2/anguilla run $$e -o $(BUILD)/arch/avx2/$$n -q || exit 1; \
-	  for f in head torque fields body; do cmp $(BUILD)/arch/portable/$$n/$$f.csv \
-	    $(BUILD)/arch/avx2/$$n/$$f.csv || { echo "arch-check: $$n/$$f.csv differs"; exit 1; }; done; \
-	  echo "arch-check: $$n: the same bytes"; done
+	  for v in portable avx2; do \
+	    $(BUILD)-$$v/anguilla run $$e -o $(BUILD)/arch/$$v/$$n -q || exit 1; done; \
+	  $(BUILD)/anguilla run $$e -o $(BUILD)/arch/default/$$n -q || exit 1; \
+	  for v in portable avx2; do for f in head torque fields body; do \
+	    cmp $(BUILD)/arch/default/$$n/$$f.csv $(BUILD)/arch/$$v/$$n/$$f.csv || \
+	    { echo "arch-check: $$n/$$f.csv differs ($$v)"; exit 1; }; done; done; \
+	  echo "arch-check: $$n: the same bytes (dispatched, portable only, -mavx2)"; done
 # the Python package's tests (pytest); a clear skip without the modules
 test-python: python $(BUILD)/anguilla
 	@if [ -z "$(PYTHON)" ]; then echo "make test: Python tests SKIPPED: no python3 with cffi, numpy and pytest (sh scripts/install-deps.sh)"; \

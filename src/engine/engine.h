@@ -176,6 +176,9 @@ void an_strain_eval(const an_model *m, an_work *wk, double t, double *G);
 void an_strain_point(const an_model *m, an_work *wk, int p, double t, double G[3], double Gd[3],
                      double Gdd[3]);
 /* kinematics.c */
+/* an_fields without the orientations d->q, then those alone (forward.c). */
+an_status an_fields_except_orientation(const an_model *m, an_data *d);
+void an_fields_orientation(const an_model *m, an_data *d);
 void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape *s);
 const struct an_shape *an_shape_at(const an_model *m, an_work *wk, double t, int *computed);
 /* head.c */

@@ -41,10 +41,39 @@ void an_inertia(const an_model *m, an_data *d, double II[36]) {
   memcpy(II, s->II, 36 * sizeof(double));
 }
 
+/* The sections' orientations d->q (earth frame, sign continuous along X) at
+ * the current state. */
+void an_fields_orientation(const an_model *m, an_data *d) {
+  double R[9];
+  an_headvel hv;
+  const struct an_shape *s = current(m, d, R, &hv);
+  const int P = m->npoint;
+  for (int i = 0; i < m->nnode; i++) {
+    double Q[9], Rq[9], qs[4];
+    an_shape_point(s, P, 2 * i, Q, NULL, NULL, NULL, NULL, NULL);
+    an_mulm(R, Q, Rq);
+    an_mat2quat(Rq, qs);
+    if (i > 0) { /* continuous sign along X */
+      const double *qp = d->q + 4 * (i - 1);
+      if (qs[0] * qp[0] + qs[1] * qp[1] + qs[2] * qp[2] + qs[3] * qp[3] < 0)
+        for (int k = 0; k < 4; k++) qs[k] = -qs[k];
+    }
+    memcpy(d->q + 4 * i, qs, sizeof qs);
+  }
+}
+
 /* Both space loops at the current state: kinematic fields (earth frame), n and
  * M (section frame) with their X-derivatives, and the tail residuals; towed,
  * the head's acceleration is 0 and d->tow the wrench that keeps it so. */
 an_status an_fields(const an_model *m, an_data *d) {
+  an_status st = an_fields_except_orientation(m, d);
+  if (st == AN_OK) an_fields_orientation(m, d);
+  return st;
+}
+
+/* an_fields without d->q (the run loop's every step: the orientations only
+ * where a row needs them). */
+an_status an_fields_except_orientation(const an_model *m, an_data *d) {
   an_work *wk = d->work;
   double R[9], acc[6];
   an_headvel hv;
@@ -71,17 +100,9 @@ an_status an_fields(const an_model *m, an_data *d) {
     int p = 2 * i;
     double Q[9], r[3], sw[3], su[3], sa[3], sg[3];
     an_shape_point(s, P, p, Q, r, sw, su, sa, sg);
-    double x[3], Rq[9], qs[4];
+    double x[3];
     an_mulv(R, r, x);
     for (int k = 0; k < 3; k++) d->r[3 * i + k] = d->r_o[k] + x[k];
-    an_mulm(R, Q, Rq);
-    an_mat2quat(Rq, qs);
-    if (i > 0) { /* continuous sign along X */
-      const double *qp = d->q + 4 * (i - 1);
-      if (qs[0] * qp[0] + qs[1] * qp[1] + qs[2] * qp[2] + qs[3] * qp[3] < 0)
-        for (int k = 0; k < 4; k++) qs[k] = -qs[k];
-    }
-    memcpy(d->q + 4 * i, qs, sizeof qs);
     /* velocities (eqs. 50-51) and accelerations (eq. 62) */
     double om[3], wr[3], rd[3], g[3], omd[3], c1[3], c2[3];
     for (int k = 0; k < 3; k++) om[k] = hv.w[k] + sw[k];

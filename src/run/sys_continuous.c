@@ -81,7 +81,7 @@ static an_status step(an_system *s, int i, double t_stop) {
 static an_status fields(an_system *s, int i) {
   continuous *c = (continuous *)s;
   an_data *d = c->d[i];
-  an_status st = an_fields(c->m, d);
+  an_status st = an_fields_except_orientation(c->m, d); /* d->q in emit, where used */
   if (st) return st;
   size_t N = (size_t)c->m->nnode;
   if (!an_all_finite(d->n, 3 * N) || !an_all_finite(d->M, 3 * N) ||
@@ -147,6 +147,7 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
   /* the gait at d->t at every point, as an_fields left it in the work */
   const double *Kw = ((const an_work *)d->work)->K, *Kdw = ((const an_work *)d->work)->Kd;
   int body_law = cf->gait.type == AN_GAIT_USER && cf->gait.user_body_fn; /* once per shape */
+  if (snap || frame) an_fields_orientation(m, d);
   if (snap)
     for (int j = 0; j < m->nnode; j++) {
       double K[3], Kd[3], Kdd[3], G[3], *r = s->row;
