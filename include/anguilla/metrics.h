@@ -51,6 +51,15 @@ typedef struct an_metrics_result {
   double closure_force, closure_force_t;   /* largest |n(L)|/max|n| and when */
   double closure_torque, closure_torque_t; /* largest |M(L)|/max|M| and when */
   double mean_velocity[3]; /* mean head velocity over the last gait period of the run [m/s] */
+  /* Energy of the wake (fluid.model lighthill only, else NAN; docs/model.md
+   * "Wake power and Froude efficiency"), over the window: */
+  double wake_power_mean;  /* mean of the power shed into the wake, -V1 e at X = L [W] */
+  double thrust_mean;      /* mean over the periods of <F_L> . u_j, u_j the unit chord
+                            * velocity of period j relative to the water [N] */
+  double thrust_power_mean;/* mean over the periods of <F_L> . U_j, U_j that velocity:
+                            * the useful power T U [W] */
+  double froude_efficiency;/* thrust_power / (thrust_power + wake_power), where the
+                            * thrust power is > 0 and the wake power >= 0 [-] */
 } an_metrics_result;
 
 #define AN_METRICS_MIN_TURN 5.0 /* degrees of heading change for a turning radius */
@@ -65,6 +74,10 @@ typedef struct an_metrics_point {
   double closure_force, closure_torque; /* NAN where not defined (discrete) */
   const double *n;   /* the internal forces (nM x 3, section frame), or NULL */
   int nforce;        /* how many of n1, n2, n3 are actuated (0: none, the default) */
+  int wake;          /* 1: the fluid has a wake model (lighthill), the next three hold */
+  double tail_force[3]; /* Lighthill's trailing-edge force on the body, earth frame [N] */
+  double wake_power; /* the power shed into the wake [W] */
+  double current[3]; /* the water's steady current, earth frame [m/s] */
 } an_metrics_point;
 
 #define AN_METRICS_MAX_ROWS (1 << 18) /* history rows; past them one sample in 2, 4, ... is kept */

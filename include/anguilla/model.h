@@ -84,6 +84,10 @@ typedef struct an_data {
   /* towed runs (tow.velocity), after an_fields: the wrench the tow applies to
    * the head, earth frame, force then torque about the head point; else 0 */
   double tow[6];
+  /* fluid.model lighthill, after an_fields: Lighthill's trailing-edge force
+   * on the body F_L (earth frame) [N] and the power shed into the wake, -V1 e
+   * at X = L [W] (docs/model.md "Wake power"); other fluids 0 and NAN */
+  double tail_force[3], wake_power;
 } an_data;
 
 an_data *an_data_create(const an_model *m);

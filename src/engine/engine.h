@@ -181,8 +181,8 @@ const struct an_shape *an_shape_at(const an_model *m, an_work *wk, double t, int
 /* head.c */
 void an_wrench_densities(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                          const double acc[6], double *out);
-void an_lighthill_flux(const an_model *m, const struct an_shape *s, const an_headvel *hv, int p,
-                       double G[3], double H[3], double *v);
+double an_lighthill_flux(const an_model *m, const struct an_shape *s, const an_headvel *hv,
+                         int p, double G[3], double H[3], double *v);
 void an_head_rhs(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                  double *out, double F[6]);
 int an_head_solve(const an_model *m, const struct an_shape *s, const an_headvel *hv,

@@ -41,6 +41,21 @@ void an_inertia(const an_model *m, an_data *d, double II[36]) {
   memcpy(II, s->II, 36 * sizeof(double));
 }
 
+/* Lighthill's trailing-edge force F_L (earth frame) and the power shed into
+ * the wake, -V1 e at X = L: minus the power of the trailing-edge wrench on the
+ * body, F_L . V + C_L . Omega = V1 e (docs/model.md "Wake power"); 0 and NAN
+ * for the other fluids. */
+static void wake(const an_model *m, const struct an_shape *s, const an_headvel *hv,
+                 const double R[9], an_data *d) {
+  memset(d->tail_force, 0, sizeof d->tail_force);
+  d->wake_power = NAN;
+  if (m->cfg.fluid.model != AN_FLUID_LIGHTHILL) return;
+  double G[3], H[3], v[7];
+  double V1 = an_lighthill_flux(m, s, hv, m->npoint - 1, G, H, v);
+  an_mulv(R, G, d->tail_force);
+  d->wake_power = -V1 * v[6];
+}
+
 /* Both space loops at the current state: kinematic fields (earth frame), n and
  * M (section frame) with their X-derivatives, and the tail residuals; towed,
  * the head's acceleration is 0 and d->tow the wrench that keeps it so. */
@@ -137,6 +152,7 @@ an_status an_fields(const an_model *m, an_data *d) {
     }
   }
   d->power = pw;
+  wake(m, s, &hv, R, d);
   int e = m->nnode - 1;
   d->closure_force = nmax > 0 ? an_norm(d->n + 3 * e) / nmax : 0;
   d->closure_torque = Mmax > 0 ? an_norm(d->M + 3 * e) / Mmax : 0;

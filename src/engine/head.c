@@ -152,9 +152,9 @@ void an_wrench_densities(const an_model *m, const struct an_shape *s, const an_h
  * water, e = 1/2 V . C V + 1/2 J Omega1^2), the slice momentum and energy
  * carried past X by the body's sliding; at X = L, the trailing-edge wrench.
  * With v (7, may be NULL): the slice's impulse C V and roll impulse J Omega1
- * e1 (head frame) and its energy e. */
-void an_lighthill_flux(const an_model *m, const struct an_shape *s, const an_headvel *hv, int p,
-                       double G[3], double H[3], double *v) {
+ * e1 (head frame) and its energy e.  Returns V1. */
+double an_lighthill_flux(const an_model *m, const struct an_shape *s, const an_headvel *hv,
+                         int p, double G[3], double H[3], double *v) {
   const int P = m->npoint;
   double Q[9], r[3], w[3], u[3], wr[3], rd[3], V[3], W[3], om[3];
   an_shape_point(s, P, p, Q, r, w, u, NULL, NULL);
@@ -179,6 +179,7 @@ void an_lighthill_flux(const an_model *m, const struct an_shape *s, const an_hea
     an_mulv(Q, Ss, v + 3);
     v[6] = e;
   }
+  return V[0];
 }
 
 /* Right side of eq. 61, F = F_dl - F_e at the head velocity and zero head

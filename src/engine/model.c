@@ -147,6 +147,8 @@ void an_reset(const an_model *m, an_data *d) {
     memset(d->w_o, 0, sizeof d->w_o);
   }
   memset(d->tow, 0, sizeof d->tow);
+  memset(d->tail_force, 0, sizeof d->tail_force);
+  d->wake_power = NAN;
   memset(d->a_o, 0, sizeof d->a_o);
   memset(d->dw_o, 0, sizeof d->dw_o);
   d->status = AN_OK;

@@ -9,14 +9,15 @@
 #include "engine.h"
 
 /* Columns of one history row. */
-enum { H_T = 0, H_R = 1, H_V = 4, H_P = 7, H_S = 8, H_F = 11, H_N = 14 };
+enum { H_T = 0, H_R = 1, H_V = 4, H_P = 7, H_S = 8, H_F = 11, H_L = 14, H_W = 17, H_N = 18 };
 
 struct an_metrics {
   int cap, n;        /* history rows allocated, stored */
   int nseen;         /* samples seen (stored or not) */
   int stride;        /* rows kept: one sample in stride (doubles when the history is full) */
   int prov;          /* the last row is the newest sample, not one of those kept */
-  double *h;         /* cap x H_N: t, r_o, v_o, power, (1/L) int M_k^2 dX, (1/L) int n_k^2 dX */
+  double *h;         /* cap x H_N: t, r_o, v_o, power, (1/L) int M_k^2 dX, (1/L) int n_k^2 dX,
+                      * the trailing-edge force F_L, the wake power */
   double T, t_ramp, L, mass;
   double h0[3];      /* horizontal heading at the first sample (unit, or 0) */
   double M_peak[3], M_peak_X[3], M_peak_t[3];
@@ -24,6 +25,8 @@ struct an_metrics {
   int nforce;
   double P_peak, P_peak_t;
   double cf, cf_t, cm, cm_t;
+  int wake;          /* the samples carry the wake (fluid.model lighthill) */
+  double current[3]; /* the water's current (with the wake) */
 };
 
 /* An empty accumulator for runs of model m (the history grows as needed). */
@@ -60,10 +63,17 @@ void an_metrics_sample(an_metrics *a, const an_model *m, const an_data *d) {
   an_kinematics_kind kin = m->cfg.body.kinematics;
   an_metrics_point p = {d->t, {0}, {0}, {0}, d->power, m->nnode, 2, m->X, d->M,
                         d->closure_force, d->closure_torque, d->n,
-                        kin == AN_KIN_REISSNER ? 3 : kin == AN_KIN_EXTENSIBLE ? 1 : 0};
+                        kin == AN_KIN_REISSNER ? 3 : kin == AN_KIN_EXTENSIBLE ? 1 : 0,
+                        0, {0}, NAN, {0}};
   memcpy(p.r_o, d->r_o, sizeof p.r_o);
   memcpy(p.v_o, d->v_o, sizeof p.v_o);
   memcpy(p.q_o, d->q_o, sizeof p.q_o);
+  if (m->cfg.fluid.model == AN_FLUID_LIGHTHILL) { /* the wake model */
+    p.wake = 1;
+    memcpy(p.tail_force, d->tail_force, sizeof p.tail_force);
+    p.wake_power = d->wake_power;
+    memcpy(p.current, m->cfg.fluid.current, sizeof p.current);
+  }
   an_metrics_add(a, &p);
 }
 
@@ -131,6 +141,8 @@ void an_metrics_add(an_metrics *a, const an_metrics_point *pt) {
     a->h0[0] = hn > 1e-9 ? -t1[0] / hn : 0;
     a->h0[1] = hn > 1e-9 ? -t1[1] / hn : 0;
     a->h0[2] = 0;
+    a->wake = pt->wake;
+    memcpy(a->current, pt->current, sizeof a->current);
   }
   a->nseen++;
   double *row;
@@ -146,6 +158,8 @@ void an_metrics_add(an_metrics *a, const an_metrics_point *pt) {
   row[H_P] = pt->power;
   for (int k = 0; k < 3; k++) row[H_S + k] = a->L > 0 ? S[k] / a->L : 0;
   for (int k = 0; k < 3; k++) row[H_F + k] = a->L > 0 ? F[k] / a->L : 0;
+  for (int k = 0; k < 3; k++) row[H_L + k] = a->wake ? pt->tail_force[k] : 0;
+  row[H_W] = a->wake ? pt->wake_power : 0;
 }
 
 /* Index i of the history segment [t_i, t_i+1] that holds t (n >= 2). */
@@ -227,6 +241,35 @@ static double circle_fit(const an_metrics *a, int np, double w0, double t1, doub
   return sqrt(uc * uc + vc * vc + (suu + svv) / n);
 }
 
+/* The wake power, the thrust and its power, and the Froude efficiency over
+ * the window [w0, t1] of np periods (docs/model.md "Wake power and Froude
+ * efficiency"): per period j, the mean trailing-edge force <F_L>_j and the
+ * chord velocity U_j of the head relative to the water, T U = sum_j <F_L>_j .
+ * U_j dt_j / (t1 - w0). */
+static void wake_energy(const an_metrics *a, int np, double w0, double t1, an_metrics_result *r) {
+  double Pu = 0, Th = 0, prev[3], tp = w0;
+  position_at(a, w0, prev);
+  for (int j = 1; j <= np; j++) {
+    double p[3], U[3], F[3], tj = j == np ? t1 : t1 - (np - j) * a->T, dt = tj - tp;
+    period_point(a, j, np, w0, t1, p);
+    for (int k = 0; k < 3; k++) {
+      F[k] = integral(a, H_L + k, tp, tj, NULL) / dt;
+      U[k] = (p[k] - prev[k]) / dt - a->current[k];
+    }
+    double u = an_norm(U), P = an_dot(F, U);
+    Pu += P * dt;
+    Th += u > 0 ? P / u * dt : NAN;
+    memcpy(prev, p, sizeof prev);
+    tp = tj;
+  }
+  double Pw = integral(a, H_W, w0, t1, NULL) / (t1 - w0);
+  r->wake_power_mean = Pw;
+  r->thrust_mean = Th / (t1 - w0);
+  r->thrust_power_mean = Pu / (t1 - w0);
+  if (r->thrust_power_mean > 0 && Pw >= 0)
+    r->froude_efficiency = r->thrust_power_mean / (r->thrust_power_mean + Pw);
+}
+
 /* The metrics of the samples recorded so far. */
 void an_metrics_finish(const an_metrics *a, an_metrics_result *r) {
   memset(r, 0, sizeof *r);
@@ -238,7 +281,8 @@ void an_metrics_finish(const an_metrics *a, an_metrics_result *r) {
                           &r->power_mean_run, &r->power_peak, &r->power_peak_t, &r->energy,
                           &r->energy_positive, &r->energy_positive_window,
                           &r->cost_of_transport, &r->closure_force, &r->closure_force_t,
-                          &r->closure_torque, &r->closure_torque_t};
+                          &r->closure_torque, &r->closure_torque_t, &r->wake_power_mean,
+                          &r->thrust_mean, &r->thrust_power_mean, &r->froude_efficiency};
   for (size_t k = 0; k < sizeof nan_fields / sizeof nan_fields[0]; k++) *nan_fields[k] = NAN;
   for (int k = 0; k < 3; k++) r->M_peak[k] = r->M_peak_X[k] = r->M_peak_t[k] = r->M_rms[k] = NAN;
   for (int k = 0; k < 3; k++) r->n_peak[k] = r->n_peak_X[k] = r->n_peak_t[k] = r->n_rms[k] = NAN;
@@ -333,6 +377,7 @@ void an_metrics_finish(const an_metrics *a, an_metrics_result *r) {
   }
   for (int k = 0; k < a->nforce; k++)
     r->n_rms[k] = sqrt(fmax(integral(a, H_F + k, w0, t1, NULL) / (t1 - w0), 0));
+  if (a->wake) wake_energy(a, np, w0, t1, r);
 }
 
 /* A JSON number at full precision, or null when not finite. */
@@ -389,6 +434,10 @@ void an_metrics_write_json(const an_metrics_result *r, FILE *f) {
   jkey(f, I, "energy_positive", r->energy_positive, 1);
   jkey(f, I, "energy_positive_window", r->energy_positive_window, 1);
   jkey(f, I, "cost_of_transport", r->cost_of_transport, 1);
+  jkey(f, I, "wake_power_mean", r->wake_power_mean, 1);
+  jkey(f, I, "thrust_mean", r->thrust_mean, 1);
+  jkey(f, I, "thrust_power_mean", r->thrust_power_mean, 1);
+  jkey(f, I, "froude_efficiency", r->froude_efficiency, 1);
   fprintf(f, "%s\"torque\": {\n", I);
   for (int k = 0; k < 3; k++) {
     fprintf(f, "%s  \"M%d\": {", I, k + 1);
@@ -457,6 +506,12 @@ void an_metrics_print(const an_metrics_result *r, FILE *f) {
           fmt(b[0], 48, "%.4g", r->energy), fmt(b[1], 48, "%.4g", r->energy_positive));
   fprintf(f, "    cost of transp.  %s (positive energy / (m g path)), window\n",
           fmt(b[0], 48, "%.4g", r->cost_of_transport));
+  if (isfinite(r->wake_power_mean))
+    fprintf(f, "    wake             power %s W, thrust %s N, thrust power %s W, Froude "
+               "efficiency %s, window\n",
+            fmt(b[0], 48, "%.4g", r->wake_power_mean), fmt(b[1], 48, "%.4g", r->thrust_mean),
+            fmt(b[2], 48, "%.4g", r->thrust_power_mean),
+            fmt(b[3], 48, "%.4g", r->froude_efficiency));
   fprintf(f, "    torque           peak [N m]   at X [m]   at t [s]   rms [N m]   "
              "(peak: run, rms: window)\n");
   for (int k = 0; k < 3; k++)

@@ -248,7 +248,8 @@ static void metrics(an_system *s, an_metrics *a) {
   const an_chain_data *cd = c->cd[SYS_MAIN];
   double P = 0;
   for (int j = 1; j <= ch->n; j++) P += joint_power(ch, cd, j);
-  an_metrics_point p = {cd->t, {0}, {0}, {0}, P, ch->n, 1, ch->X + 1, cd->Mj + 3, NAN, NAN, NULL, 0};
+  an_metrics_point p = {cd->t, {0}, {0}, {0}, P, ch->n, 1, ch->X + 1, cd->Mj + 3, NAN, NAN, NULL, 0,
+                        0, {0}, NAN, {0}}; /* no wake model */
   memcpy(p.r_o, cd->r_o, sizeof p.r_o);
   memcpy(p.v_o, cd->v_o, sizeof p.v_o);
   memcpy(p.q_o, cd->q_o, sizeof p.q_o);
