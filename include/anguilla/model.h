@@ -86,7 +86,8 @@ typedef struct an_data {
   double tow[6];
   /* fluid.model lighthill, after an_fields: Lighthill's trailing-edge force
    * on the body F_L (earth frame) [N] and the power shed into the wake, -V1 e
-   * at X = L [W] (docs/model.md "Wake power"); other fluids 0 and NAN */
+   * at X = L [W] (docs/model.md "Wake power and Froude efficiency"); other
+   * fluids 0 and NAN */
   double tail_force[3], wake_power;
 } an_data;
 

@@ -43,8 +43,8 @@ void an_inertia(const an_model *m, an_data *d, double II[36]) {
 
 /* Lighthill's trailing-edge force F_L (earth frame) and the power shed into
  * the wake, -V1 e at X = L: minus the power of the trailing-edge wrench on the
- * body, F_L . V + C_L . Omega = V1 e (docs/model.md "Wake power"); 0 and NAN
- * for the other fluids. */
+ * body, F_L . V + C_L . Omega = V1 e (docs/model.md "Wake power and Froude
+ * efficiency"); 0 and NAN for the other fluids. */
 static void wake(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                  const double R[9], an_data *d) {
   memset(d->tail_force, 0, sizeof d->tail_force);
