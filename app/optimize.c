@@ -18,18 +18,21 @@ static const char *OPT_HELP =
     "  OPT.yaml           base, set, vary (ranges {min, max, scale}), objective\n"
     "                     {maximize: METRIC} or {minimize: METRIC}, constraints\n"
     "                     ['METRIC <= VALUE', ...], evaluations, algorithm (cobyla,\n"
-    "                     bobyqa, neldermead, sbplx), seed; docs/sweeps.md\n"
+    "                     bobyqa, neldermead, sbplx), starts (local searches, 1),\n"
+    "                     seed (of the Sobol start points); docs/sweeps.md\n"
     "  -o, --out OUTDIR   where the files go (default: out)\n"
-    "  -j, --jobs J       accepted for the sweep's options: the algorithms offered\n"
-    "                     are sequential, one evaluation at a time\n"
+    "  -j, --jobs J       threads running the starts (default: every core); each\n"
+    "                     start is sequential, one evaluation at a time\n"
     "  -q, --quiet        print nothing on success\n\n"
     "files written in OUTDIR: history.csv (one row per evaluation, the columns of\n"
-    "results.csv), best.yaml (the best configuration met by the constraints).\n";
+    "results.csv, then a start column after index when starts > 1; in start\n"
+    "order, the same whatever J), best.yaml (the best configuration met by the\n"
+    "constraints).\n";
 
 /* `anguilla optimize`. */
 int optimize_command(int argc, char **argv) {
   const char *path = NULL, *outdir = "out";
-  int quiet = 0;
+  int quiet = 0, jobs = 0;
   for (int i = 0; i < argc; i++) {
     const char *a = argv[i];
     if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -43,7 +46,7 @@ int optimize_command(int argc, char **argv) {
       }
       const char *v = argv[++i];
       if (a[1] == 'o' || a[2] == 'o') outdir = v;
-      else if (sweep_jobs_arg("optimize", v) < 0) return 2;
+      else if ((jobs = sweep_jobs_arg("optimize", v)) < 0) return 2;
     } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
       quiet = 1;
     } else if (a[0] == '-' && a[1]) {
@@ -71,6 +74,7 @@ int optimize_command(int argc, char **argv) {
     an_optimize_free(o);
     return 2;
   }
+  an_optimize_set_jobs(o, jobs ? jobs : sweep_cores());
   app_catch_stop_signals();
   double best = 0, t0 = sweep_now();
   int evals = 0, rc = an_optimize_run(o, outdir, &app_stop, &best, &evals, err, sizeof err);

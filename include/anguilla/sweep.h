@@ -124,6 +124,8 @@ const an_sweep *an_optimize_sweep(const an_optimize *o);
  * 0; 1 when no run met the constraints; -1 on an error (message in err). */
 int an_optimize_run(an_optimize *o, const char *outdir, volatile sig_atomic_t *stop,
                     double *best, int *evals, char *err, size_t errlen);
+/* Threads for the starts of an_optimize_run (default 1). */
+void an_optimize_set_jobs(an_optimize *o, int jobs);
 
 /* An objective for an_optimize_box: f(x), and cons[0..m-1] (<= 0 where met). */
 typedef double (*an_opt_fn)(const double *x, void *user, double *cons);
@@ -134,6 +136,31 @@ int an_optimize_box(int n, const double *lo, const double *hi, double *x, int m,
                     void *user, int algorithm, int evals, double step, double *fbest);
 /* The index of an algorithm name ("cobyla" ...), -1 when unknown. */
 int an_optimize_algorithm(const char *name);
+
+/* A multi-start search (docs/sweeps.md "Parallel evaluations"). */
+typedef struct {
+  int algorithm; /* an_optimize_algorithm */
+  int evals;     /* at most, over all starts (an_optimize_budget each), >= starts */
+  double step;   /* initial step */
+  int starts;    /* local searches: start 0 from x, start k >= 1 from Sobol point k-1
+                    of the box (the first seed points skipped, as a sobol sweep) */
+  long seed;
+  int jobs;      /* threads (at most starts are started) */
+  volatile sig_atomic_t *stop;  /* once raised, no further start begins (NULL: none) */
+  void (*done)(void *user, int k); /* called by start k's thread as it ends (NULL: none) */
+} an_multistart;
+/* Evaluations of start k of starts sharing evals: evals / starts, one more
+ * for the first evals % starts starts. */
+int an_optimize_budget(int evals, int starts, int k);
+/* Minimise f over the box [lo, hi] by ms->starts independent local searches
+ * (an_optimize_box), f called with users[k] in start k, on ms->jobs threads:
+ * a start is the same calls whatever thread runs it.  The minimiser of the
+ * start with the lowest minimum (the lowest start on a tie) into x, that
+ * minimum into fbest.  0; 1 when no start ran (stopped); -1 when NLopt
+ * failed in a start, out of memory, or starts > 1 over more than 40 keys. */
+int an_optimize_multistart(int n, const double *lo, const double *hi, double *x, int m,
+                           an_opt_fn f, void *const *users, const an_multistart *ms,
+                           double *fbest);
 
 #ifdef __cplusplus
 }

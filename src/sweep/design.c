@@ -161,15 +161,24 @@ static void fill_grid(an_sweep *s) {
   }
 }
 
+/* n Sobol points of dimension d, seed points skipped. */
+int sweep_sobol(int d, int n, long seed, double *u) {
+  gsl_qrng *q = gsl_qrng_alloc(gsl_qrng_sobol, (unsigned)d);
+  if (!q) return -1;
+  for (long i = 0; i < seed; i++) gsl_qrng_get(q, u);
+  for (int i = 0; i < n; i++) gsl_qrng_get(q, u + (size_t)i * d);
+  gsl_qrng_free(q);
+  return 0;
+}
+
 /* Random, Latin hypercube or Sobol points in the unit cube, mapped on the keys. */
 static int fill_sampled(an_sweep *s) {
   int n = s->nrun, d = s->nvary;
   double *u = malloc(sizeof(double) * (size_t)n * d);
   gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
   size_t *perm = malloc(sizeof(size_t) * (size_t)n);
-  gsl_qrng *q = s->design == AN_DESIGN_SOBOL ? gsl_qrng_alloc(gsl_qrng_sobol, (unsigned)d) : NULL;
   int rc = -1;
-  if (!u || !r || !perm || (s->design == AN_DESIGN_SOBOL && !q)) goto out;
+  if (!u || !r || !perm) goto out;
   gsl_rng_set(r, (unsigned long)s->seed);
   if (s->design == AN_DESIGN_RANDOM) {
     for (size_t i = 0; i < (size_t)n * d; i++) u[i] = gsl_rng_uniform(r);
@@ -179,9 +188,8 @@ static int fill_sampled(an_sweep *s) {
       gsl_ran_shuffle(r, perm, (size_t)n, sizeof(size_t));
       for (int i = 0; i < n; i++) u[(size_t)i * d + j] = (perm[i] + gsl_rng_uniform(r)) / n;
     }
-  } else { /* sobol: seed points skipped */
-    for (long i = 0; i < s->seed; i++) gsl_qrng_get(q, u);
-    for (int i = 0; i < n; i++) gsl_qrng_get(q, u + (size_t)i * d);
+  } else if (sweep_sobol(d, n, s->seed, u)) {
+    goto out;
   }
   for (size_t i = 0; i < (size_t)n * d; i++) s->val[i] = unit_value(&s->vary[i % d], u[i]);
   rc = 0;
@@ -189,7 +197,6 @@ out:
   free(u);
   free(perm);
   gsl_rng_free(r);
-  if (q) gsl_qrng_free(q);
   return rc;
 }
 

@@ -1,6 +1,7 @@
 /* anguilla optimize (docs/sweeps.md "Optimisation"): a derivative-free search
  * of NLopt (COBYLA, BOBYQA, Nelder-Mead, Sbplx) over the ranges of the varied
- * keys, in the unit cube (a log range on the log), from the base's values;
+ * keys, in the unit cube (a log range on the log), from the base's values
+ * and, with starts > 1, from Sobol points too (multistart.c, on threads);
  * each evaluation is one run, written as a row of history.csv. */
 #define _POSIX_C_SOURCE 200809L
 
@@ -31,7 +32,7 @@ typedef struct {
 struct an_optimize {
   an_sweep *s;
   char metric[KEY_LEN];
-  int maximize, nc, evaluations, algorithm;
+  int maximize, nc, evaluations, algorithm, starts, jobs;
   constraint c[MAX_CONSTRAINTS];
 };
 
@@ -99,6 +100,23 @@ static int read_constraints(an_optimize *o, ctx *c) {
   return 0;
 }
 
+/* starts: local searches (1), from 1 to evaluations; Sobol has 40 dimensions. */
+static int read_starts(an_optimize *o, ctx *c) {
+  const node *v = top(o->s, "starts");
+  double n = 1;
+  o->starts = 1;
+  if (!v) return 0;
+  if (cfg_get_number(v, "starts", "an integer", &n, c)) return -1;
+  if (n != floor(n) || n < 1 || n > o->evaluations)
+    return cfg_fail(c, v, "starts", "expected an integer from 1 to evaluations (%d), got %s",
+                    o->evaluations, v->text);
+  if (n > 1 && o->s->nvary > 40)
+    return cfg_fail(c, v, "starts", "more than one start takes at most 40 keys (Sobol), got %d",
+                    o->s->nvary);
+  o->starts = (int)n;
+  return 0;
+}
+
 /* Load OPT.yaml. */
 an_optimize *an_optimize_load(const char *path, char *err, size_t errlen) {
   an_optimize *o = calloc(1, sizeof *o);
@@ -117,6 +135,8 @@ an_optimize *an_optimize_load(const char *path, char *err, size_t errlen) {
   if (!rc && (n != floor(n) || n < 1 || n > 1e7))
     rc = cfg_fail(&c, e, "evaluations", "expected an integer from 1 to 10000000, got %s", e->text);
   o->evaluations = (int)n;
+  o->jobs = 1;
+  if (!rc) rc = read_starts(o, &c);
   if (!rc) rc = read_objective(o, &c);
   if (!rc) rc = read_constraints(o, &c);
   if (rc) {
@@ -197,12 +217,13 @@ int an_optimize_algorithm(const char *name) {
 
 /* -------------------------------------------------------- runs as evaluations */
 
+/* The evaluations of one start. */
 typedef struct {
   an_optimize *o;
-  FILE *hist;
+  sweep_ordered *hist;
   volatile sig_atomic_t *stop;
-  int k;              /* evaluations done */
-  double best, *xbest, *v; /* best objective (minimised), its unit point; key values */
+  int start, k;            /* the start; its evaluations done */
+  double best, *xbest, *v; /* best objective (minimised), its key values; key values */
   int have_best;
 } opt_state;
 
@@ -215,6 +236,21 @@ static void key_values(const an_sweep *s, const double *u, double *v) {
     if (u[j] <= 0) v[j] = k->min;
     if (u[j] >= 1) v[j] = k->max;
   }
+}
+
+/* A CSV line with field put after its first (the index); malloc'd, line freed. */
+static char *after_index(char *line, const char *field) {
+  if (!line) return NULL;
+  size_t m = strcspn(line, ","), a = strlen(field), n = strlen(line);
+  char *t = malloc(n + a + 2);
+  if (t) {
+    memcpy(t, line, m);
+    t[m] = ',';
+    memcpy(t + m + 1, field, a);
+    memcpy(t + m + 1 + a, line + m, n - m + 1);
+  }
+  free(line);
+  return t;
 }
 
 /* One evaluation: the run at unit point u, its history row; the objective
@@ -254,8 +290,12 @@ static double evaluate(const double *u, void *user, double *cons) {
       an_run_summary_free(&sum);
     }
   }
-  if (row) fputs(row, st->hist);
-  fflush(st->hist);
+  if (o->starts > 1) {
+    char num[16];
+    snprintf(num, sizeof num, "%d", st->start);
+    row = after_index(row, num);
+  }
+  if (row) sweep_ordered_put(st->hist, st->start, row);
   free(row);
   int feasible = ok;
   for (int i = 0; feasible && i < o->nc; i++) feasible = cons[i] <= 0;
@@ -268,65 +308,99 @@ static double evaluate(const double *u, void *user, double *cons) {
   return f;
 }
 
-/* Run the optimisation into outdir/history.csv, the best configuration into
- * outdir/best.yaml; *best its objective (as given: maximised or minimised). */
-int an_optimize_run(an_optimize *o, const char *outdir, volatile sig_atomic_t *stop,
-                    double *best, int *evals, char *err, size_t errlen) {
-  const an_sweep *s = o->s;
-  int n = s->nvary;
-  char path[AN_PATH + 32];
-  double *lo = calloc((size_t)n, sizeof(double)), *hi = calloc((size_t)n, sizeof(double)),
-         *u = calloc((size_t)n, sizeof(double)), *xb = calloc((size_t)n, sizeof(double)),
-         *v = calloc((size_t)n, sizeof(double));
-  opt_state st = {o, NULL, stop, 0, 0, xb, v, 0};
-  int rc = -1;
-  snprintf(path, sizeof path, "%s/history.csv", outdir);
-  if (!lo || !hi || !u || !xb || !v || !(st.hist = fopen(path, "w"))) {
-    snprintf(err, errlen, "%s: cannot write", path);
-    goto out;
-  }
-  char *header = an_sweep_header(s);
-  fputs(header ? header : "", st.hist);
-  free(header);
-  for (int j = 0; j < n; j++) { /* start at the base's value, clipped into the range */
+/* Start k has ended: its rows go to the file as soon as those before them. */
+static void start_ended(void *user, int k) { sweep_ordered_end(((opt_state *)user)->hist, k); }
+
+/* The base's values, clipped into the ranges, as a unit point. */
+static void base_point(const an_sweep *s, double *u) {
+  for (int j = 0; j < s->nvary; j++) {
     const sweep_key *k = &s->vary[j];
     double x[SWEEP_MAX_ELEM];
     int m = cfg_get_numbers(&s->base_cfg, k->base, x, SWEEP_MAX_ELEM, NULL);
     int e = k->elem >= 0 ? k->elem : 0;
     double b = m > e ? x[e] : k->min;
     b = b < k->min ? k->min : b > k->max ? k->max : b;
-    hi[j] = 1;
     u[j] = k->log ? log(b / k->min) / log(k->max / k->min) : (b - k->min) / (k->max - k->min);
   }
-  double f;
-  if (an_optimize_box(n, lo, hi, u, o->nc, evaluate, &st, o->algorithm, o->evaluations, 0.1, &f)) {
+}
+
+/* Write the configuration at key values v into path. */
+static int write_best(const an_sweep *s, const double *v, const char *path, char *err,
+                      size_t errlen) {
+  an_config cfg;
+  if (an_sweep_config_at(s, v, &cfg, err, errlen)) return -1;
+  FILE *bf = fopen(path, "w");
+  int rc = !bf || an_config_write_yaml(&cfg, bf) ? -1 : 0;
+  if (bf && fclose(bf)) rc = -1;
+  if (rc) snprintf(err, errlen, "%s: cannot write", path);
+  an_config_free(&cfg);
+  return rc;
+}
+
+/* Run the optimisation into outdir/history.csv, the best configuration into
+ * outdir/best.yaml; *best its objective (as given: maximised or minimised). */
+int an_optimize_run(an_optimize *o, const char *outdir, volatile sig_atomic_t *stop,
+                    double *best, int *evals, char *err, size_t errlen) {
+  const an_sweep *s = o->s;
+  int n = s->nvary, S = o->starts, rc = -1;
+  char path[AN_PATH + 32];
+  double *lo = calloc((size_t)n, sizeof(double)), *hi = calloc((size_t)n, sizeof(double)),
+         *u = calloc((size_t)n, sizeof(double)), *xv = calloc((size_t)(2 * S * n), sizeof(double));
+  opt_state *st = calloc((size_t)S, sizeof *st);
+  void **users = calloc((size_t)S, sizeof *users);
+  FILE *f = NULL;
+  sweep_ordered *hist = NULL;
+  snprintf(path, sizeof path, "%s/history.csv", outdir);
+  if (!lo || !hi || !u || !xv || !st || !users || !(f = fopen(path, "w")) ||
+      !(hist = sweep_ordered_open(f, S))) {
+    snprintf(err, errlen, "%s: cannot write", path);
+    goto out;
+  }
+  char *header = an_sweep_header(s);
+  if (S > 1) header = after_index(header, "start");
+  fputs(header ? header : "", f);
+  free(header);
+  for (int k = 0; k < S; k++) {
+    st[k] = (opt_state){o, hist, stop, k, 0, 0, xv + (size_t)(2 * k) * n,
+                        xv + (size_t)(2 * k + 1) * n, 0};
+    users[k] = &st[k];
+  }
+  for (int j = 0; j < n; j++) hi[j] = 1;
+  base_point(s, u);
+  an_multistart ms = {o->algorithm, o->evaluations, 0.1, S, s->seed, o->jobs, stop, start_ended};
+  double fb;
+  int r = an_optimize_multistart(n, lo, hi, u, o->nc, evaluate, users, &ms, &fb);
+  *evals = 0;
+  for (int k = 0; k < S; k++) {
+    sweep_ordered_end(hist, k); /* the starts a stop left out */
+    *evals += st[k].k;
+  }
+  if (r < 0) {
     snprintf(err, errlen, "NLopt %s stopped with an error", algo_names[o->algorithm]);
     goto out;
   }
-  *evals = st.k;
-  if (!st.have_best) {
+  const opt_state *b = NULL; /* the lowest start on a tie */
+  for (int k = 0; k < S; k++)
+    if (st[k].have_best && (!b || st[k].best < b->best)) b = &st[k];
+  if (!b) {
     snprintf(err, errlen, "no run met the constraints (see %s)", path);
     rc = 1;
     goto out;
   }
-  *best = o->maximize ? -st.best : st.best;
-  an_config cfg;
+  *best = o->maximize ? -b->best : b->best;
   snprintf(path, sizeof path, "%s/best.yaml", outdir);
-  FILE *bf = NULL;
-  if (an_sweep_config_at(s, xb, &cfg, err, errlen)) goto out;
-  if (!(bf = fopen(path, "w")) || an_config_write_yaml(&cfg, bf)) {
-    snprintf(err, errlen, "%s: cannot write", path);
-  } else {
-    rc = 0;
-  }
-  if (bf && fclose(bf)) rc = -1;
-  an_config_free(&cfg);
+  rc = write_best(s, b->xbest, path, err, errlen);
 out:
-  if (st.hist && fclose(st.hist)) rc = -1;
+  if (sweep_ordered_close(hist)) rc = -1;
+  if (f && fclose(f)) rc = -1;
   free(lo);
   free(hi);
   free(u);
-  free(xb);
-  free(v);
+  free(xv);
+  free(st);
+  free(users);
   return rc;
 }
+
+/* Threads for the starts. */
+void an_optimize_set_jobs(an_optimize *o, int jobs) { o->jobs = jobs < 1 ? 1 : jobs; }

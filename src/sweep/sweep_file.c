@@ -17,7 +17,8 @@
 
 static const char *const sweep_keys[] = {"base", "set", "vary", "design", "samples", "seed", "keep"};
 static const char *const opt_keys[] = {"base",        "set",         "vary",      "objective",
-                                       "constraints", "evaluations", "algorithm", "seed"};
+                                       "constraints", "evaluations", "algorithm", "seed",
+                                       "starts"};
 static const char *const design_names[] = {"grid", "random", "lhs", "sobol"};
 static const char *const keep_names[] = {"none", "all"};
 static const char *const range_keys[] = {"min", "max", "scale", "points"};

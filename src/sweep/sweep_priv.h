@@ -1,5 +1,6 @@
 /* The private side of the sweeps (src/sweep): the loaded sweep file, shared
- * by its reader (sweep_file.c), the design (design.c), the runs' rows (row.c). */
+ * by its reader (sweep_file.c), the design (design.c), the runs' rows (row.c),
+ * the pool of threads (pool.c) and the optimiser (optimize.c). */
 #ifndef AN_SWEEP_PRIV_H
 #define AN_SWEEP_PRIV_H
 
@@ -56,5 +57,32 @@ const char *sweep_node_text(const node *v, char *buf, size_t n);
  * list's index), after summary sum (NULL: not run, status says why). */
 char *sweep_row_at(const an_sweep *s, int i, const double *val, const char *status,
                    const an_run_summary *sum);
+
+/* n Sobol points of dimension d (at most 40) into u (n x d), the first seed
+ * points skipped; 0, or -1 when out of memory. */
+int sweep_sobol(int d, int n, long seed, double *u);
+
+/* A task of a pool: 0 done, 1 stopped (its thread takes no more), -1 failed
+ * (no thread takes more). */
+typedef int (*sweep_task_fn)(void *user, int i);
+/* Whether task i is done already (skipped). */
+typedef int (*sweep_skip_fn)(void *user, int i);
+/* Start jobs threads that do tasks 0 .. ntask-1 in index order (skip NULL:
+ * none skipped) and take none once *stop is raised; own is freed with the
+ * pool (an_pool_finish), and at once when the pool cannot start (NULL). */
+an_pool *sweep_pool_start(int ntask, int jobs, volatile sig_atomic_t *stop, sweep_task_fn work,
+                          sweep_skip_fn skip, void *user, void *own);
+
+/* n streams of text into one file, in stream order whatever order they are
+ * written in: stream k goes straight to the file (flushed) once streams 0 ..
+ * k-1 have ended, and is kept in memory until then (multistart.c). */
+typedef struct sweep_ordered sweep_ordered;
+sweep_ordered *sweep_ordered_open(FILE *f, int n);
+/* Add text to stream k (thread-safe); 0 or -1 on a write error. */
+int sweep_ordered_put(sweep_ordered *w, int k, const char *text);
+/* Stream k has ended (thread-safe; again is harmless); 0 or -1 on a write error. */
+int sweep_ordered_end(sweep_ordered *w, int k);
+/* Release (the file stays open); -1 when a write failed. */
+int sweep_ordered_close(sweep_ordered *w);
 
 #endif
