@@ -112,16 +112,20 @@ typedef struct an_optimize an_optimize;
 
 /* Load OPT.yaml: base, set, vary (ranges), objective {maximize | minimize:
  * METRIC}, constraints ["METRIC <= VALUE", ...], evaluations (100),
- * algorithm (cobyla, bobyqa, neldermead, sbplx; cobyla), seed.  NULL with
- * a located one-line message. */
+ * algorithm (cobyla, bobyqa, neldermead, sbplx; cobyla), starts (1, at most
+ * evaluations), seed (0: the Sobol points of the starts).  NULL with a
+ * located one-line message. */
 an_optimize *an_optimize_load(const char *path, char *err, size_t errlen);
 void an_optimize_free(an_optimize *o);
 /* Its base, set and vary, as a sweep (an_sweep_config_at). */
 const an_sweep *an_optimize_sweep(const an_optimize *o);
 /* Run it: every evaluation a row of OUTDIR/history.csv (the columns of
- * results.csv, index = evaluation), the best feasible configuration in
- * OUTDIR/best.yaml, its objective in *best, the evaluations in *evals.
- * 0; 1 when no run met the constraints; -1 on an error (message in err). */
+ * results.csv, index = evaluation; with starts > 1 a start column after
+ * index, index the evaluation within its start, the rows in start order:
+ * an_optimize_multistart), the best feasible configuration in
+ * OUTDIR/best.yaml (the lowest start, then the earliest evaluation, on a
+ * tie), its objective in *best, the evaluations in *evals.  0; 1 when no
+ * run met the constraints; -1 on an error (message in err). */
 int an_optimize_run(an_optimize *o, const char *outdir, volatile sig_atomic_t *stop,
                     double *best, int *evals, char *err, size_t errlen);
 /* Threads for the starts of an_optimize_run (default 1). */
