@@ -76,6 +76,7 @@ int optimize_command(int argc, char **argv) {
   }
   an_optimize_set_jobs(o, jobs ? jobs : sweep_cores());
   app_catch_stop_signals();
+  sweep_keep_memory();
   double best = 0, t0 = sweep_now();
   int evals = 0, rc = an_optimize_run(o, outdir, &app_stop, &best, &evals, err, sizeof err);
   if (rc) fprintf(stderr, "anguilla optimize: %s: %s\n", path, err);

@@ -200,7 +200,13 @@ fail:
 int an_results_has(const an_results *r, int i) { return r->off[i] >= 0; }
 
 /* Rows in the table. */
-int an_results_count(const an_results *r) { return r->count; }
+int an_results_count(const an_results *r) {
+  pthread_mutex_t *mu = (pthread_mutex_t *)&r->mu; /* the progress line reads it while threads add */
+  pthread_mutex_lock(mu);
+  int n = r->count;
+  pthread_mutex_unlock(mu);
+  return n;
+}
 
 /* Append the row of run i. */
 int an_results_add(an_results *r, int i, const char *row) {
