@@ -194,6 +194,122 @@ static void test_thrust_speed(void **state) {
   assert_true(F[0] > 0 && F[3] < 0); /* thrust at low speed, drag at high */
 }
 
+/* The largest |dP/dt - F_tow| and |dH_O/dt - M_O| (central differences of
+ * the chain's momentum at step dt) over [t0, t1], M_O = M_tow + r_o x F_tow. */
+static void chain_balance(const an_config *c, double dt, double t0, double t1, double err[2],
+                          double *Fmax) {
+  char msg[512];
+  an_chain *ch = an_chain_create(c, msg, sizeof msg);
+  if (!ch) fail_msg("an_chain_create: %s", msg);
+  an_chain_data *cd = an_chain_data_create(ch);
+  assert_non_null(cd);
+  an_chain_reset(ch, cd);
+  const double *r0 = c->initial.position, *V = c->tow.velocity;
+  double q0[4], P[3][3], H[3][3], F[6], r[3];
+  memcpy(q0, cd->q_o, sizeof q0);
+  err[0] = err[1] = *Fmax = 0;
+  int n = (int)lround(t1 / dt);
+  for (int k = 0; k <= n; k++) {
+    memcpy(P[0], P[1], sizeof P[0]); memcpy(P[1], P[2], sizeof P[0]);
+    memcpy(H[0], H[1], sizeof H[0]); memcpy(H[1], H[2], sizeof H[0]);
+    an_chain_momentum(ch, cd, P[2], H[2]);
+    double t = k * dt;
+    /* the head: at the tow's velocity, no spin, its orientation kept */
+    for (int i = 0; i < 3; i++)
+      if (!(fabs(cd->r_o[i] - (r0[i] + V[i] * t)) < 1e-12))
+        fail_msg("t %g: r_o[%d] %.17g, r0 + V t %.17g", t, i, cd->r_o[i], r0[i] + V[i] * t);
+    assert_true(tu_dist3(cd->v_o, V) == 0 && tu_norm3(cd->w_o) == 0);
+    for (int i = 0; i < 4; i++) assert_true(cd->q_o[i] == q0[i]);
+    if (k >= 2 && (k - 1) * dt >= t0 - 1e-12) { /* the balance at the previous step */
+      double MO[3], rF[3];
+      cross3(r, F, rF);
+      for (int i = 0; i < 3; i++) {
+        MO[i] = F[3 + i] + rF[i];
+        double eP = fabs((P[2][i] - P[0][i]) / (2 * dt) - F[i]);
+        double eH = fabs((H[2][i] - H[0][i]) / (2 * dt) - MO[i]);
+        if (eP > err[0]) err[0] = eP;
+        if (eH > err[1]) err[1] = eH;
+      }
+      if (tu_norm3(F) > *Fmax) *Fmax = tu_norm3(F);
+    }
+    memcpy(F, cd->tow, sizeof F);
+    memcpy(r, cd->r_o, sizeof r);
+    if (k < n) assert_int_equal(an_chain_step(ch, cd, dt), AN_OK);
+  }
+  an_chain_data_free(cd);
+  an_chain_free(ch);
+}
+
+/* 6. A discrete body (16 vertebrae, vacuum) towed obliquely with the
+ *    propulsion gait: the tow's wrench is the rate of the chain's momentum
+ *    and of its moment about O, to the central differences' second order. */
+static void test_discrete_momentum_balance(void **state) {
+  (void)state;
+  an_config c = tu_paper(AN_GAIT_PROPULSION);
+  c.body.discretization = AN_DISCRETE;
+  c.body.vertebrae = 16;
+  c.fluid.model = AN_FLUID_VACUUM;
+  const double r0[3] = {0.4, -0.2, 0.1};
+  memcpy(c.initial.position, r0, sizeof r0);
+  tow(&c, 0.3, 0.1, -0.05);
+  double e1[2], e2[2], F1, F2; /* [1.2, 1.8] s: past the ramp's kink at 1 s */
+  chain_balance(&c, 4e-3, 1.2, 1.8, e1, &F1);
+  chain_balance(&c, 2e-3, 1.2, 1.8, e2, &F2);
+  print_message("dt 4e-3: |dP/dt - F| %.3e |dH/dt - M| %.3e; 2e-3: %.3e %.3e (|F| up to %.3g N)\n",
+                e1[0], e1[1], e2[0], e2[1], F2);
+  assert_true(F2 > 10);
+  assert_true(e2[0] < 1e-4 * F2 && e2[1] < 1e-4 * F2);
+  assert_true(e1[0] > 3.5 * e2[0] && e1[1] > 3.5 * e2[1]); /* second order */
+}
+
+/* The mean axial tow force over [3, 4) s (sampled every step) of cfg. */
+static double mean_tow_x(const an_config *c) {
+  an_run_summary sum;
+  char err[512];
+  an_sink *k = an_sink_memory();
+  assert_int_equal(an_run(c, k, NULL, &sum, err, sizeof err), 0);
+  int nrow, ncol;
+  const char *const *cols;
+  const double *v = an_sink_memory_table(k, AN_TAB_HEAD, &nrow, &ncol, &cols);
+  int ct = -1, cx = -1;
+  for (int j = 0; j < ncol; j++) {
+    if (!strcmp(cols[j], "t")) ct = j;
+    if (!strcmp(cols[j], "tow_fx")) cx = j;
+  }
+  assert_true(ct >= 0 && cx >= 0);
+  double s = 0;
+  int m = 0;
+  for (int i = 0; i < nrow; i++)
+    if (v[i * ncol + ct] >= 3 - 1e-9 && v[i * ncol + ct] < 4 - 1e-9) {
+      s += v[i * ncol + cx];
+      m++;
+    }
+  an_sink_free(k);
+  an_run_summary_free(&sum);
+  return s / m;
+}
+
+/* 7. With the seed's fluid, the discrete body's mean tow force converges to
+ *    the continuous body's as the vertebrae double (12, 24, 48). */
+static void test_discrete_converges(void **state) {
+  (void)state;
+  an_config c = tu_paper(AN_GAIT_PROPULSION);
+  c.numerics.t_end = 4;
+  c.output.every = c.numerics.dt;
+  c.output.nsnapshots = 0;
+  tow(&c, -0.2, 0, 0);
+  double Fc = mean_tow_x(&c), e[3];
+  c.body.discretization = AN_DISCRETE;
+  for (int k = 0; k < 3; k++) {
+    c.body.vertebrae = 12 << k;
+    e[k] = fabs(mean_tow_x(&c) - Fc);
+    print_message("%d vertebrae: |mean tow fx - continuous| %.4g N (continuous %.6g N)\n",
+                  c.body.vertebrae, e[k], Fc);
+  }
+  assert_true(fabs(Fc) > 1);
+  assert_true(e[0] > 2 * e[1] && e[1] > 2 * e[2] && e[2] < 0.02 * fabs(Fc));
+}
+
 /* Load YAML text as a configuration file; the loader's return code. */
 static int load_text(an_config *c, const char *text, char *err, size_t n) {
   char path[] = "/tmp/an_tow_XXXXXX";
@@ -208,7 +324,7 @@ static int load_text(an_config *c, const char *text, char *err, size_t n) {
 }
 
 /* 5. tow.velocity is read, written back only when given (config.yaml loads
- *    back identically), and refused in discrete runs with its place. */
+ *    back identically), in discrete runs too. */
 static void test_config(void **state) {
   (void)state;
   an_config c;
@@ -236,11 +352,10 @@ static void test_config(void **state) {
   assert_null(strstr(buf, "tow"));
   free(buf);
   an_config_free(&c);
-  int rc = load_text(&c, "body:\n  discretization: discrete\ntow:\n  velocity: [1, 0, 0]\n", err,
-                     sizeof err);
-  print_message("%s\n", err);
-  assert_int_not_equal(rc, 0);
-  assert_non_null(strstr(err, ":4:13: tow.velocity: "));
+  assert_int_equal(load_text(&c, "body:\n  discretization: discrete\ntow:\n  velocity: [1, 0, 0]\n",
+                             err, sizeof err), 0);
+  assert_true(c.tow.on && c.body.discretization == AN_DISCRETE);
+  an_config_free(&c);
 }
 
 /* Every towed-run test. */
@@ -251,6 +366,8 @@ int main(void) {
       cmocka_unit_test(test_steady_drag),
       cmocka_unit_test(test_thrust_speed),
       cmocka_unit_test(test_config),
+      cmocka_unit_test(test_discrete_momentum_balance),
+      cmocka_unit_test(test_discrete_converges),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -112,6 +112,9 @@ typedef struct an_chain_data {
   an_status status;
   int nstep;
   void *work;
+  /* towed runs (tow.velocity): the wrench the tow applies to the head body,
+   * earth frame, the torque about its point r_o (after the dynamics) */
+  double tow[6];
 } an_chain_data;
 
 /* The chain cut from the body of cfg (profile, fluid, gait), every setting

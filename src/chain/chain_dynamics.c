@@ -184,6 +184,23 @@ static an_status finish(const an_chain *ch, an_chain_data *cd) {
   return cd->status = ok ? AN_OK : AN_ERR_NAN;
 }
 
+/* The head body's acceleration A_0 from its (articulated or composite)
+ * inertia IA_0 and bias pA_0, IA_0 A_0 + pA_0 = F: free, F = 0; towed
+ * (tow.velocity), A_0 = 0 and F = pA_0 is the tow's wrench, turned into the
+ * earth frame in cd->tow.  Nonzero when IA_0 is singular. */
+static int head_acceleration(const an_chain *ch, an_chain_data *cd) {
+  chain_work *wk = cd->work;
+  if (ch->m->cfg.tow.on) {
+    memset(cd->A, 0, 6 * sizeof(double));
+    an_mulv(cd->R, wk->pA, cd->tow);
+    an_mulv(cd->R, wk->pA + 3, cd->tow + 3);
+    return 0;
+  }
+  double rhs[6];
+  for (int k = 0; k < 6; k++) rhs[k] = -wk->pA[k];
+  return !an_spd_solve(6, wk->IA, rhs, cd->A);
+}
+
 /* -------------------------------------------------- D5: inverse dynamics */
 
 /* The generalized forces S^T F of a joint with prismatic dofs: the torques
@@ -217,9 +234,7 @@ an_status an_chain_inverse(const an_chain *ch, an_chain_data *cd) {
     for (int k = 0; k < 36; k++) wk->IA[36 * (j - 1) + k] = Mb[36 * (j - 1) + k] + TI[k];
     for (int k = 0; k < 6; k++) wk->pA[6 * (j - 1) + k] = wk->b[6 * (j - 1) + k] + x[k];
   }
-  double rhs[6];
-  for (int k = 0; k < 6; k++) rhs[k] = -wk->pA[k];
-  if (!an_spd_solve(6, wk->IA, rhs, cd->A)) return cd->status = AN_ERR_SINGULAR;
+  if (head_acceleration(ch, cd)) return cd->status = AN_ERR_SINGULAR;
   for (int j = 1; j <= n; j++) {
     double *A = cd->A + 6 * j, *F = cd->fj + 6 * j;
     an_m6_vec(wk->T + 36 * j, cd->A + 6 * (j - 1), A, 0);
@@ -305,9 +320,7 @@ direct_dyn(const an_chain *ch, an_chain_data *cd, const double *tau, const int k
     for (int k = 0; k < 36; k++) wk->IA[36 * (j - 1) + k] = Mb[36 * (j - 1) + k] + TI[k];
     for (int k = 0; k < 6; k++) wk->pA[6 * (j - 1) + k] = wk->b[6 * (j - 1) + k] + pa[k];
   }
-  double rhs[6];
-  for (int k = 0; k < 6; k++) rhs[k] = -wk->pA[k];
-  if (!an_spd_solve(6, wk->IA, rhs, cd->A)) return cd->status = AN_ERR_SINGULAR;
+  if (head_acceleration(ch, cd)) return cd->status = AN_ERR_SINGULAR;
   for (int j = 1; j <= n; j++) {
     double *A = cd->A + 6 * j, *F = cd->fj + 6 * j, x[6], acc[6];
     const double *U = wk->U + 36 * j, *Di = wk->Dinv + 36 * j, *u = wk->u + 6 * j;
@@ -483,6 +496,11 @@ void an_chain_reset(const an_chain *ch, an_chain_data *cd) {
       cd->v_o[k] += dv[k] + wx[k];
     }
   }
+  if (cfg->tow.on) { /* towed: the tow's velocity, no spin, from the same place */
+    memcpy(cd->v_o, cfg->tow.velocity, sizeof cd->v_o);
+    memset(cd->w_o, 0, sizeof cd->w_o);
+  }
+  memset(cd->tow, 0, sizeof cd->tow);
   wk->k1_valid = 0;
   evaluate(ch, cd, 0, NULL);
 }

@@ -629,9 +629,6 @@ static int interpret(an_config *cfg, const node *root, ctx *c) {
   }
   const node *tow = cfg_lookup(root, "tow", "velocity");
   cfg->tow.on = tow != NULL;
-  if (tow && cfg->body.discretization == AN_DISCRETE)
-    return cfg_fail(c, tow, "tow.velocity",
-                    "towed runs are continuous only (body.discretization: discrete)");
   const node *fm = cfg_lookup(root, "fluid", "model");
   if (cfg->fluid.model == AN_FLUID_LIGHTHILL && cfg->body.discretization == AN_DISCRETE)
     return cfg_fail(c, fm, "fluid.model",

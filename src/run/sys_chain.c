@@ -13,6 +13,11 @@
 static const char *const HEAD_COLS[] = {"t",  "x",  "y",  "z",  "qw", "qx", "qy",
                                         "qz", "vx", "vy", "vz", "wx", "wy", "wz",
                                         "Px", "Py", "Pz", "Hx", "Hy", "Hz"};
+/* towed runs (tow.velocity) append the tow's wrench on the head (an_chain_data.tow) */
+static const char *const HEAD_TOW_COLS[] = {
+    "t",  "x",  "y",  "z",  "qw", "qx", "qy", "qz",     "vx",     "vy",     "vz",     "wx",
+    "wy", "wz", "Px", "Py", "Pz", "Hx", "Hy", "Hz", "tow_fx", "tow_fy", "tow_fz", "tow_mx",
+    "tow_my", "tow_mz"};
 static const char *const TORQUE_COLS[] = {"t", "X", "M1", "M2", "M3", "n1", "n2", "n3", "joint"};
 static const char *const JOINTS_COLS[] = {"t",    "joint", "X",    "q0",   "q1",   "q2",
                                           "q3",   "nu1",   "nu2",  "nu3",  "nud1", "nud2",
@@ -48,7 +53,8 @@ typedef struct {
 static void layout(const an_system *s, an_run_layout *lay) {
   memset(lay, 0, sizeof *lay);
   lay->discrete = 1;
-  SYS_TABLE(lay, AN_TAB_HEAD, HEAD_COLS);
+  if (s->cfg->tow.on) SYS_TABLE(lay, AN_TAB_HEAD, HEAD_TOW_COLS);
+  else SYS_TABLE(lay, AN_TAB_HEAD, HEAD_COLS);
   SYS_TABLE(lay, AN_TAB_TORQUE, TORQUE_COLS);
   const int np = ((const chain_sys *)s)->ch->np;
   lay->ncol[AN_TAB_JOINTS] = np ? SYS_NCOL(JOINTS_PCOLS) : SYS_NCOL(JOINTS_COLS);
@@ -176,6 +182,7 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
     sys_put(&r, cd->w_o, 3);
     sys_put(&r, P, 3);
     sys_put(&r, H, 3);
+    if (s->cfg->tow.on) sys_put(&r, cd->tow, 6);
     if (k->rows(k, AN_TAB_HEAD, 1, s->row, err, n)) return -1;
     for (int j = 1; j <= ch->n; j++) {
       r = s->row;
