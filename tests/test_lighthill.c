@@ -465,6 +465,34 @@ static void test_symmetries(void **state) {
 }
 
 /* Every test of the reactive model. */
+/* 10. The chain of vertebrae carries the reactive model (its slices' bias on
+ *     each rigid vertebra and the trailing-edge wrench on the last): towed
+ *     head first at 0.3 m/s with the propulsion gait and a tail of finite
+ *     span, the discrete body's mean tow force converges to the continuous
+ *     lighthill body's as the vertebrae double (12, 24, 48), and not to the
+ *     Morison one's, which differs by more than the chain's error. */
+static void test_discrete_chain(void **state) {
+  (void)state;
+  double tab[9];
+  an_config c = finite_tail(0.3, tab);
+  c.numerics.t_end = 3;
+  c.output.every = c.numerics.dt;
+  c.output.nsnapshots = 0;
+  double Fl = tu_mean_head(&c, "tow_fx", 2, 3), e[3];
+  c.fluid.model = AN_FLUID_MORISON;
+  double Fm = tu_mean_head(&c, "tow_fx", 2, 3);
+  c.fluid.model = AN_FLUID_LIGHTHILL;
+  c.body.discretization = AN_DISCRETE;
+  for (int k = 0; k < 3; k++) {
+    c.body.vertebrae = 12 << k;
+    e[k] = fabs(tu_mean_head(&c, "tow_fx", 2, 3) - Fl);
+    print_message("%d vertebrae: |mean tow fx - continuous| %.4g N (lighthill %.6g N, "
+                  "morison %.6g N)\n", c.body.vertebrae, e[k], Fl, Fm);
+  }
+  assert_true(e[0] > 2 * e[1] && e[1] > 2 * e[2]);
+  assert_true(e[2] < 0.1 * fabs(Fl - Fm));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_rigid_conservation),
@@ -476,6 +504,7 @@ int main(void) {
       cmocka_unit_test(test_tail_flux_balance),
       cmocka_unit_test(test_lighthill_1960_thrust),
       cmocka_unit_test(test_symmetries),
+      cmocka_unit_test(test_discrete_chain),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

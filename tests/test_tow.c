@@ -262,33 +262,6 @@ static void test_discrete_momentum_balance(void **state) {
   assert_true(e1[0] > 3.5 * e2[0] && e1[1] > 3.5 * e2[1]); /* second order */
 }
 
-/* The mean axial tow force over [3, 4) s (sampled every step) of cfg. */
-static double mean_tow_x(const an_config *c) {
-  an_run_summary sum;
-  char err[512];
-  an_sink *k = an_sink_memory();
-  assert_int_equal(an_run(c, k, NULL, &sum, err, sizeof err), 0);
-  int nrow, ncol;
-  const char *const *cols;
-  const double *v = an_sink_memory_table(k, AN_TAB_HEAD, &nrow, &ncol, &cols);
-  int ct = -1, cx = -1;
-  for (int j = 0; j < ncol; j++) {
-    if (!strcmp(cols[j], "t")) ct = j;
-    if (!strcmp(cols[j], "tow_fx")) cx = j;
-  }
-  assert_true(ct >= 0 && cx >= 0);
-  double s = 0;
-  int m = 0;
-  for (int i = 0; i < nrow; i++)
-    if (v[i * ncol + ct] >= 3 - 1e-9 && v[i * ncol + ct] < 4 - 1e-9) {
-      s += v[i * ncol + cx];
-      m++;
-    }
-  an_sink_free(k);
-  an_run_summary_free(&sum);
-  return s / m;
-}
-
 /* 7. With the seed's fluid, the discrete body's mean tow force converges to
  *    the continuous body's as the vertebrae double (12, 24, 48). */
 static void test_discrete_converges(void **state) {
@@ -298,11 +271,11 @@ static void test_discrete_converges(void **state) {
   c.output.every = c.numerics.dt;
   c.output.nsnapshots = 0;
   tow(&c, -0.2, 0, 0);
-  double Fc = mean_tow_x(&c), e[3];
+  double Fc = tu_mean_head(&c, "tow_fx", 3, 4), e[3];
   c.body.discretization = AN_DISCRETE;
   for (int k = 0; k < 3; k++) {
     c.body.vertebrae = 12 << k;
-    e[k] = fabs(mean_tow_x(&c) - Fc);
+    e[k] = fabs(tu_mean_head(&c, "tow_fx", 3, 4) - Fc);
     print_message("%d vertebrae: |mean tow fx - continuous| %.4g N (continuous %.6g N)\n",
                   c.body.vertebrae, e[k], Fc);
   }

@@ -111,4 +111,31 @@ static inline void tu_table_cubic(const double *x, int nt, int stride, double dt
   }
 }
 
+/* The mean over [t0, t1) of head.csv's column col of run cfg, sampled at
+ * every output row (an_run into memory; continuous and discrete alike). */
+static inline double tu_mean_head(const an_config *cfg, const char *col, double t0, double t1) {
+  an_run_summary sum;
+  char err[512];
+  an_sink *k = an_sink_memory();
+  int rc = an_run(cfg, k, NULL, &sum, err, sizeof err);
+  if (rc) fail_msg("an_run: %d %s", rc, err);
+  int nrow, ncol, ct = -1, cx = -1, n = 0;
+  const char *const *cols;
+  const double *v = an_sink_memory_table(k, AN_TAB_HEAD, &nrow, &ncol, &cols);
+  for (int j = 0; j < ncol; j++) {
+    if (!strcmp(cols[j], "t")) ct = j;
+    if (!strcmp(cols[j], col)) cx = j;
+  }
+  assert_true(ct >= 0 && cx >= 0);
+  double s = 0;
+  for (int i = 0; i < nrow; i++)
+    if (v[i * ncol + ct] >= t0 - 1e-9 && v[i * ncol + ct] < t1 - 1e-9) {
+      s += v[i * ncol + cx];
+      n++;
+    }
+  an_sink_free(k);
+  an_run_summary_free(&sum);
+  return s / n;
+}
+
 #endif

@@ -17,6 +17,7 @@ extern "C" {
 /* an_joint_kind: in config.h (body.joint) */
 
 #define AN_CHAIN_NG 6 /* Gauss points per vertebra for the drag */
+#define AN_CHAIN_NGC 7 /* fluid coefficients per Gauss point (an_chain.gC) */
 
 /* The discrete body, immutable.  Body 0 is the head, bodies 1..n the vertebrae;
  * body j spans [X[j], X[j+1]] of the profile, straight along its t1; joint j
@@ -39,7 +40,8 @@ typedef struct an_chain {
   double *Ma;        /* (n + 1) x 36: the slices' added mass alone (no nose), scaled by the
                       * stretch 1 + G1 of prismatic joints (docs D1) */
   double *gs, *gw;   /* (n + 1) x NG: Gauss abscissas from the origin and weights */
-  double *gC;        /* (n + 1) x NG x 4: C_ld1, C_ld2, C_ld3, C_ad1 at the Gauss points */
+  double *gC;        /* ((n + 1) x NG + 1) x AN_CHAIN_NGC: C_ld1, C_ld2, C_ld3, C_ad1,
+                      * C_lm2, C_lm3, C_am1 at the Gauss points, then at the tail X = L */
   double total_mass;
   double stiffness, damping; /* passive joints: tau = -k theta - c nu */
 } an_chain;

@@ -88,6 +88,15 @@ static void body_inertia(const double *pr, double nose, double *Mi) {
   Mi[35] = pr[P_J3] + pr[P_SS] + pr[P_SS2];
 }
 
+/* The fluid coefficients at X (fluid.c) into C: C_ld1..3, C_ad1, C_lm2, C_lm3, C_am1. */
+static void fluid_at(const an_model *m, double X, double *C) {
+  for (int k = 0; k < 3; k++) C[k] = fine_at(m, m->Cld + k, 3, X);
+  C[3] = fine_at(m, m->Cad1, 1, X);
+  C[4] = fine_at(m, m->Clm, 2, X);
+  C[5] = fine_at(m, m->Clm + 1, 2, X);
+  C[6] = fine_at(m, m->Cam1, 1, X);
+}
+
 /* Cut the fine model into n + 1 equal bodies: abscissas, integrals, inertia,
  * Gauss points with the drag coefficients of fluid.c interpolated. */
 static void chain_properties(an_chain *ch) {
@@ -116,11 +125,10 @@ static void chain_properties(an_chain *ch) {
       double s = 0.5 * (b - a) * (1 + gx[g]), X = a + s;
       ch->gs[NG * j + g] = s;
       ch->gw[NG * j + g] = 0.5 * (b - a) * gw[g];
-      double *C = ch->gC + 4 * (NG * j + g);
-      for (int k = 0; k < 3; k++) C[k] = fine_at(m, m->Cld + k, 3, X);
-      C[3] = fine_at(m, m->Cad1, 1, X);
+      fluid_at(m, X, ch->gC + NGC * (NG * j + g));
     }
   }
+  fluid_at(m, ch->L, ch->gC + NGC * NG * nb); /* the trailing edge */
 }
 
 /* The chain of n joints cut from the body of cfg. */

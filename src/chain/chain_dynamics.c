@@ -5,6 +5,43 @@
 
 /* --------------------------------------- D3, D4: velocities and body wrench */
 
+/* Lighthill's reactive slice wrench less Morison's, on a rigid vertebra
+ * (section frame = body frame, Omega = w), f = C (w x V) - w x (C V) and
+ * c = -w x (J w1 e1) - V x (C V) at each Gauss point, V = vr + w x s e1
+ * (docs/model.md "Reactive fluid"); on the last body, the trailing-edge
+ * wrench [G; H] at X = L, G = V1 C V - e e1, H = V1 J w1 e1; taken from b. */
+static void reactive_bias(const an_chain *ch, int j, const double vr[3], const double w[3],
+                          double st, double *b) {
+  for (int gq = 0; gq <= NG; gq++) {
+    const int tail = gq == NG;
+    if (tail && j < ch->n) break;
+    const double s = tail ? ch->len[j] : ch->gs[NG * j + gq];
+    const double *C = ch->gC + NGC * (tail ? NG * (ch->n + 1) : NG * j + gq);
+    const double m2 = st * C[4], m3 = st * C[5], J = st * C[6];
+    const double V0 = vr[0], V1 = vr[1] + w[2] * s, V2 = vr[2] - w[1] * s;
+    double f[3], c[3], wt = 1;
+    if (tail) {
+      const double e = 0.5 * (m2 * V1 * V1 + m3 * V2 * V2 + J * w[0] * w[0]);
+      f[0] = -e, f[1] = V0 * m2 * V1, f[2] = V0 * m3 * V2;
+      c[0] = V0 * J * w[0], c[1] = c[2] = 0;
+    } else {
+      wt = ch->gw[NG * j + gq];
+      f[0] = m2 * w[2] * V1 - m3 * w[1] * V2;
+      f[1] = m2 * w[2] * V0 + (m3 - m2) * w[0] * V2;
+      f[2] = -m3 * w[1] * V0 + (m3 - m2) * w[0] * V1;
+      c[0] = -(m3 - m2) * V1 * V2;
+      c[1] = -J * w[0] * w[2] + m3 * V0 * V2;
+      c[2] = J * w[0] * w[1] - m2 * V0 * V1;
+    }
+    b[0] -= wt * f[0];
+    b[1] -= wt * f[1];
+    b[2] -= wt * f[2];
+    b[3] -= wt * c[0];
+    b[4] -= wt * (c[1] - s * f[2]); /* + s e1 x f = (0, -s f2, s f1) */
+    b[5] -= wt * (c[2] + s * f[1]);
+  }
+}
+
 /* Bias wrench of body j less its drag (body frame, about the origin):
  * b = [w x (w x c) + Ds g; w x (I_O w) + e1 x (Dss g)] - F_drag, g = w x (w x e1),
  * the slices' terms (Ds, Dss, drag) times the stretch factor st (1 without
@@ -34,7 +71,7 @@ static void body_bias(const an_chain *ch, int j, const double R[9], const double
   for (int k = 0; k < 3; k++) vr[k] = v[k] - U[k];
   for (int gq = 0; gq < NG; gq++) {
     double s = ch->gs[NG * j + gq], wt = st * ch->gw[NG * j + gq];
-    const double *C = ch->gC + 4 * (NG * j + gq);
+    const double *C = ch->gC + NGC * (NG * j + gq);
     double V[3] = {vr[0], vr[1] + w[2] * s, vr[2] - w[1] * s}, fd[3], cd1;
     an_drag_density(C, C[3], V, w[0], fd, &cd1);
     b[0] -= wt * fd[0];
@@ -45,6 +82,7 @@ static void body_bias(const an_chain *ch, int j, const double R[9], const double
     b[5] -= wt * (s * fd[1]);
   }
   if (j == 0) b[0] -= an_fluid_head_drag(ch->m, vr[0]); /* the nose, eq. 16 */
+  if (ch->m->cfg.fluid.model == AN_FLUID_LIGHTHILL) reactive_bias(ch, j, vr, w, st, b);
 }
 
 /* The prismatic part of joint j (docs D2): offset p = (s + Q s) / 2 (parent

@@ -15,6 +15,7 @@
 #include "ode.h"
 
 #define NG AN_CHAIN_NG
+#define NGC AN_CHAIN_NGC
 #define FINE_NODES 2001 /* nodes of the continuous mesh the vertebrae are integrated on */
 
 /* per-body integrals of the profile over s = X - X[j] (docs/discrete.md D1) */
@@ -43,7 +44,7 @@ typedef struct {
 #define CHAIN_ARRAYS(ARR)                                                                \
   ARR(ch, X, n + 2) ARR(ch, len, nb) ARR(ch, mass, nb) ARR(ch, prop, P_N * nb)           \
   ARR(ch, Mi, 36 * nb) ARR(ch, Ma, 36 * nb)                                              \
-  ARR(ch, gs, NG * nb) ARR(ch, gw, NG * nb) ARR(ch, gC, 4 * NG * nb)
+  ARR(ch, gs, NG * nb) ARR(ch, gw, NG * nb) ARR(ch, gC, NGC * (NG * nb + 1))
 #define CHAIN_DATA_ARRAYS(ARR)                                                           \
   ARR(cd, q, 4 * n1) ARR(cd, nu, 3 * n1) ARR(cd, nud, 3 * n1) ARR(cd, tau, 3 * n1)       \
   ARR(cd, fj, 6 * n1) ARR(cd, Mj, 3 * n1) ARR(cd, nj, 3 * n1) ARR(cd, R, 9 * n1)         \

@@ -630,9 +630,11 @@ static int interpret(an_config *cfg, const node *root, ctx *c) {
   const node *tow = cfg_lookup(root, "tow", "velocity");
   cfg->tow.on = tow != NULL;
   const node *fm = cfg_lookup(root, "fluid", "model");
-  if (cfg->fluid.model == AN_FLUID_LIGHTHILL && cfg->body.discretization == AN_DISCRETE)
+  if (cfg->fluid.model == AN_FLUID_LIGHTHILL && cfg->body.discretization == AN_DISCRETE &&
+      (cfg->body.joint == AN_JOINT_EXTENSIBLE || cfg->body.joint == AN_JOINT_REISSNER))
     return cfg_fail(c, fm, "fluid.model",
-                    "'lighthill' is continuous only (body.discretization: discrete)");
+                    "'lighthill' takes rotary joints in a discrete body (body.joint: "
+                    "spherical, universal, revolute)");
   if (cross_checks(cfg, root, c)) return -1;
   return normalise_orientation(cfg, root, c);
 }
