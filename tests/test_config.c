@@ -522,6 +522,9 @@ static const bad_case bad_cases[] = {
         ":2:12: body.profile: expected one of 'paper2006', 'table', 'ellipsoid', got 'round'"),
     BAD("fluid:\n  model: water\n",
         ":2:10: fluid.model: expected one of 'vacuum', 'morison', 'lighthill', got 'water'"),
+    BAD("body:\n  discretization: discrete\n  joint: extensible\n  kinematics: extensible\n"
+        "fluid:\n  model: lighthill\n",
+        ":6:10: fluid.model: 'lighthill' takes rotary joints in a discrete body"),
     BAD("gait:\n  type: swimming\n",
         ":2:9: gait.type: expected one of 'propulsion', 'turning', 'submergence', 'spiral'"),
     BAD("numerics:\n  integrator: euler\n",
