@@ -468,9 +468,12 @@ static void test_symmetries(void **state) {
 /* 10. The chain of vertebrae carries the reactive model (its slices' bias on
  *     each rigid vertebra and the trailing-edge wrench on the last): towed
  *     head first at 0.3 m/s with the propulsion gait and a tail of finite
- *     span, the discrete body's mean tow force converges to the continuous
- *     lighthill body's as the vertebrae double (12, 24, 48), and not to the
- *     Morison one's, which differs by more than the chain's error. */
+ *     span in the ideal fluid, the discrete body's mean tow force equals its
+ *     mean reactive thrust (its impulse is periodic) and converges to the
+ *     continuous lighthill body's as the vertebrae double (24, 48, 96), not
+ *     to the Morison one's; its wake power converges at the first order (the
+ *     last vertebra is straight: its tail end points along its middle's
+ *     tangent, an angle O(length) off the body's). */
 static void test_discrete_chain(void **state) {
   (void)state;
   double tab[9];
@@ -478,19 +481,25 @@ static void test_discrete_chain(void **state) {
   c.numerics.t_end = 3;
   c.output.every = c.numerics.dt;
   c.output.nsnapshots = 0;
-  double Fl = tu_mean_head(&c, "tow_fx", 2, 3), e[3];
+  an_metrics_result r;
+  double Fl = tu_mean_head(&c, "tow_fx", 2, 3, &r), W = r.wake_power_mean, e[3], ew[3];
   c.fluid.model = AN_FLUID_MORISON;
-  double Fm = tu_mean_head(&c, "tow_fx", 2, 3);
+  double Fm = tu_mean_head(&c, "tow_fx", 2, 3, NULL);
   c.fluid.model = AN_FLUID_LIGHTHILL;
   c.body.discretization = AN_DISCRETE;
   for (int k = 0; k < 3; k++) {
-    c.body.vertebrae = 12 << k;
-    e[k] = fabs(tu_mean_head(&c, "tow_fx", 2, 3) - Fl);
-    print_message("%d vertebrae: |mean tow fx - continuous| %.4g N (lighthill %.6g N, "
-                  "morison %.6g N)\n", c.body.vertebrae, e[k], Fl, Fm);
+    c.body.vertebrae = 24 << k;
+    double F = tu_mean_head(&c, "tow_fx", 2, 3, &r);
+    e[k] = fabs(F - Fl);
+    ew[k] = fabs(r.wake_power_mean - W);
+    print_message("%d vertebrae: mean tow fx %.6g N (continuous %.6g, morison %.6g), thrust "
+                  "%.6g N, wake power %.5g W (continuous %.5g)\n", c.body.vertebrae, F, Fl, Fm,
+                  r.thrust_mean, r.wake_power_mean, W);
+    assert_true(fabs(r.thrust_mean - F) < 1e-4 * fabs(F));
   }
-  assert_true(e[0] > 2 * e[1] && e[1] > 2 * e[2]);
-  assert_true(e[2] < 0.1 * fabs(Fl - Fm));
+  assert_true(e[0] > 1.3 * e[1] && e[1] > 1.3 * e[2]);
+  assert_true(e[2] < 0.005 * fabs(Fl) && e[2] < 0.01 * fabs(Fl - Fm));
+  assert_true(ew[0] > 1.7 * ew[1] && ew[1] > 1.7 * ew[2] && ew[2] < 0.2 * W);
 }
 
 int main(void) {

@@ -195,8 +195,10 @@ static void test_thrust_speed(void **state) {
 }
 
 /* The largest |dP/dt - F_tow| and |dH_O/dt - M_O| (central differences of
- * the chain's momentum at step dt) over [t0, t1], M_O = M_tow + r_o x F_tow. */
-static void chain_balance(const an_config *c, double dt, double t0, double t1, double err[2],
+ * the chain's momentum at step dt) over [t0, t1], M_O = M_tow + r_o x F_tow,
+ * and in err[2] the largest |w_o - 2 (dq_o/dt) q_o*| (the head's spin against
+ * its orientation's rate, central differences). */
+static void chain_balance(const an_config *c, double dt, double t0, double t1, double err[3],
                           double *Fmax) {
   char msg[512];
   an_chain *ch = an_chain_create(c, msg, sizeof msg);
@@ -205,22 +207,30 @@ static void chain_balance(const an_config *c, double dt, double t0, double t1, d
   assert_non_null(cd);
   an_chain_reset(ch, cd);
   const double *r0 = c->initial.position, *V = c->tow.velocity;
-  double q0[4], P[3][3], H[3][3], F[6], r[3];
-  memcpy(q0, cd->q_o, sizeof q0);
-  err[0] = err[1] = *Fmax = 0;
+  double P[3][3], H[3][3], Q[3][4], F[6], r[3], w[3];
+  err[0] = err[1] = err[2] = *Fmax = 0;
   int n = (int)lround(t1 / dt);
   for (int k = 0; k <= n; k++) {
     memcpy(P[0], P[1], sizeof P[0]); memcpy(P[1], P[2], sizeof P[0]);
     memcpy(H[0], H[1], sizeof H[0]); memcpy(H[1], H[2], sizeof H[0]);
+    memcpy(Q[0], Q[1], sizeof Q[0]); memcpy(Q[1], Q[2], sizeof Q[0]);
     an_chain_momentum(ch, cd, P[2], H[2]);
+    memcpy(Q[2], cd->q_o, sizeof Q[2]);
     double t = k * dt;
-    /* the head: at the tow's velocity, no spin, its orientation kept */
+    /* the head's nose at the tow's velocity (its body turns with the gait) */
     for (int i = 0; i < 3; i++)
       if (!(fabs(cd->r_o[i] - (r0[i] + V[i] * t)) < 1e-12))
         fail_msg("t %g: r_o[%d] %.17g, r0 + V t %.17g", t, i, cd->r_o[i], r0[i] + V[i] * t);
-    assert_true(tu_dist3(cd->v_o, V) == 0 && tu_norm3(cd->w_o) == 0);
-    for (int i = 0; i < 4; i++) assert_true(cd->q_o[i] == q0[i]);
+    assert_true(tu_dist3(cd->v_o, V) == 0);
     if (k >= 2 && (k - 1) * dt >= t0 - 1e-12) { /* the balance at the previous step */
+      /* spin = 2 q' q*, vector part (q = [w, x, y, z]) */
+      const double *q = Q[1];
+      double qd[4], ws[3];
+      for (int i = 0; i < 4; i++) qd[i] = (Q[2][i] - Q[0][i]) / (2 * dt);
+      ws[0] = 2 * (-qd[0] * q[1] + qd[1] * q[0] - qd[2] * q[3] + qd[3] * q[2]);
+      ws[1] = 2 * (-qd[0] * q[2] + qd[1] * q[3] + qd[2] * q[0] - qd[3] * q[1]);
+      ws[2] = 2 * (-qd[0] * q[3] - qd[1] * q[2] + qd[2] * q[1] + qd[3] * q[0]);
+      if (tu_dist3(ws, w) > err[2]) err[2] = tu_dist3(ws, w);
       double MO[3], rF[3];
       cross3(r, F, rF);
       for (int i = 0; i < 3; i++) {
@@ -234,6 +244,7 @@ static void chain_balance(const an_config *c, double dt, double t0, double t1, d
     }
     memcpy(F, cd->tow, sizeof F);
     memcpy(r, cd->r_o, sizeof r);
+    memcpy(w, cd->w_o, sizeof w);
     if (k < n) assert_int_equal(an_chain_step(ch, cd, dt), AN_OK);
   }
   an_chain_data_free(cd);
@@ -242,7 +253,8 @@ static void chain_balance(const an_config *c, double dt, double t0, double t1, d
 
 /* 6. A discrete body (16 vertebrae, vacuum) towed obliquely with the
  *    propulsion gait: the tow's wrench is the rate of the chain's momentum
- *    and of its moment about O, to the central differences' second order. */
+ *    and of its moment about O, and the head's spin the rate of its
+ *    orientation, to the central differences' second order. */
 static void test_discrete_momentum_balance(void **state) {
   (void)state;
   an_config c = tu_paper(AN_GAIT_PROPULSION);
@@ -252,14 +264,14 @@ static void test_discrete_momentum_balance(void **state) {
   const double r0[3] = {0.4, -0.2, 0.1};
   memcpy(c.initial.position, r0, sizeof r0);
   tow(&c, 0.3, 0.1, -0.05);
-  double e1[2], e2[2], F1, F2; /* [1.2, 1.8] s: past the ramp's kink at 1 s */
+  double e1[3], e2[3], F1, F2; /* [1.2, 1.8] s: past the ramp's kink at 1 s */
   chain_balance(&c, 4e-3, 1.2, 1.8, e1, &F1);
   chain_balance(&c, 2e-3, 1.2, 1.8, e2, &F2);
-  print_message("dt 4e-3: |dP/dt - F| %.3e |dH/dt - M| %.3e; 2e-3: %.3e %.3e (|F| up to %.3g N)\n",
-                e1[0], e1[1], e2[0], e2[1], F2);
+  print_message("dt 4e-3: |dP/dt - F| %.3e |dH/dt - M| %.3e |spin| %.3e; 2e-3: %.3e %.3e %.3e "
+                "(|F| up to %.3g N)\n", e1[0], e1[1], e1[2], e2[0], e2[1], e2[2], F2);
   assert_true(F2 > 10);
   assert_true(e2[0] < 1e-4 * F2 && e2[1] < 1e-4 * F2);
-  assert_true(e1[0] > 3.5 * e2[0] && e1[1] > 3.5 * e2[1]); /* second order */
+  assert_true(e1[0] > 3.5 * e2[0] && e1[1] > 3.5 * e2[1] && e1[2] > 3.5 * e2[2]); /* 2nd order */
 }
 
 /* 7. With the seed's fluid, the discrete body's mean tow force converges to
@@ -271,16 +283,16 @@ static void test_discrete_converges(void **state) {
   c.output.every = c.numerics.dt;
   c.output.nsnapshots = 0;
   tow(&c, -0.2, 0, 0);
-  double Fc = tu_mean_head(&c, "tow_fx", 3, 4), e[3];
+  double Fc = tu_mean_head(&c, "tow_fx", 3, 4, NULL), e[3];
   c.body.discretization = AN_DISCRETE;
   for (int k = 0; k < 3; k++) {
     c.body.vertebrae = 12 << k;
-    e[k] = fabs(tu_mean_head(&c, "tow_fx", 3, 4) - Fc);
+    e[k] = fabs(tu_mean_head(&c, "tow_fx", 3, 4, NULL) - Fc);
     print_message("%d vertebrae: |mean tow fx - continuous| %.4g N (continuous %.6g N)\n",
                   c.body.vertebrae, e[k], Fc);
   }
   assert_true(fabs(Fc) > 1);
-  assert_true(e[0] > 2 * e[1] && e[1] > 2 * e[2] && e[2] < 0.02 * fabs(Fc));
+  assert_true(e[0] > 3 * e[1] && e[1] > 3 * e[2] && e[2] < 0.005 * fabs(Fc)); /* 2nd order */
 }
 
 /* Load YAML text as a configuration file; the loader's return code. */

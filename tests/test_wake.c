@@ -208,8 +208,8 @@ static const char *json_value(const char *js, const char *key) {
   return p + strlen(k);
 }
 
-/* 4. Not defined: Morison's slices have no wake model (and no discrete
- *    run has one), so all four are null in summary.json; a lighthill body
+/* 4. Not defined: Morison's slices have no wake model, continuous or
+ *    discrete, so all four are null in summary.json; a lighthill body
  *    whose tail closes to a point sheds nothing (wake power 0, thrust 0) and
  *    has no efficiency; neither has a towed body at rest (no forward
  *    motion: thrust power 0, no thrust direction). */

@@ -112,8 +112,10 @@ static inline void tu_table_cubic(const double *x, int nt, int stride, double dt
 }
 
 /* The mean over [t0, t1) of head.csv's column col of run cfg, sampled at
- * every output row (an_run into memory; continuous and discrete alike). */
-static inline double tu_mean_head(const an_config *cfg, const char *col, double t0, double t1) {
+ * every output row (an_run into memory; continuous and discrete alike), and
+ * the run's metrics into met (may be NULL). */
+static inline double tu_mean_head(const an_config *cfg, const char *col, double t0, double t1,
+                                  an_metrics_result *met) {
   an_run_summary sum;
   char err[512];
   an_sink *k = an_sink_memory();
@@ -134,6 +136,7 @@ static inline double tu_mean_head(const an_config *cfg, const char *col, double 
       n++;
     }
   an_sink_free(k);
+  if (met) *met = sum.metrics;
   an_run_summary_free(&sum);
   return s / n;
 }

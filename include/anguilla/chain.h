@@ -158,6 +158,11 @@ void an_chain_pd_free(an_chain_pd *pd);
  * of mass and the inertia diagonal about it (body frame, origin at the
  * proximal end). */
 void an_chain_body(const an_chain *ch, int j, double *mass, double com[3], double inertia[3]);
+/* Lighthill's trailing-edge force on the last vertebra (earth frame) [N] and
+ * the power shed into the wake [W] at the state of the last dynamics (after
+ * a step or an_chain_inverse / an_chain_direct); 0 and NAN for the other
+ * fluids. */
+void an_chain_wake(const an_chain *ch, const an_chain_data *cd, double F[3], double *Pw);
 /* Linear and angular momentum (about O) of the bodies, fluid excluded, earth
  * frame, at the kinematics of the last evaluation. */
 void an_chain_momentum(const an_chain *ch, const an_chain_data *cd, double P[3], double H[3]);

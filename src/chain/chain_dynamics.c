@@ -5,6 +5,21 @@
 
 /* --------------------------------------- D3, D4: velocities and body wrench */
 
+/* Lighthill's trailing-edge wrench [f; c] on the last vertebra (body frame,
+ * about X = L), f = V1 C V - e e1, c = V1 J w1 e1, from its velocity vr
+ * relative to the water and spin w (body frame); returns the power shed into
+ * the wake, -V1 e (docs/model.md "Wake power and Froude efficiency"). */
+static double trailing_edge(const an_chain *ch, const double vr[3], const double w[3],
+                            double f[3], double c[3]) {
+  const double s = ch->len[ch->n], *C = ch->gC + NGC * NG * (ch->n + 1);
+  const double m2 = C[4], m3 = C[5], J = C[6];
+  const double V0 = vr[0], V1 = vr[1] + w[2] * s, V2 = vr[2] - w[1] * s;
+  const double e = 0.5 * (m2 * V1 * V1 + m3 * V2 * V2 + J * w[0] * w[0]);
+  f[0] = -e, f[1] = V0 * m2 * V1, f[2] = V0 * m3 * V2;
+  c[0] = V0 * J * w[0], c[1] = c[2] = 0;
+  return -V0 * e;
+}
+
 /* Lighthill's reactive slice wrench less Morison's, on a rigid vertebra
  * (section frame = body frame, Omega = w), f = C (w x V) - w x (C V) and
  * c = -w x (J w1 e1) - V x (C V) at each Gauss point, V = vr + w x s e1
@@ -21,9 +36,7 @@ static void reactive_bias(const an_chain *ch, int j, const double vr[3], const d
     const double V0 = vr[0], V1 = vr[1] + w[2] * s, V2 = vr[2] - w[1] * s;
     double f[3], c[3], wt = 1;
     if (tail) {
-      const double e = 0.5 * (m2 * V1 * V1 + m3 * V2 * V2 + J * w[0] * w[0]);
-      f[0] = -e, f[1] = V0 * m2 * V1, f[2] = V0 * m3 * V2;
-      c[0] = V0 * J * w[0], c[1] = c[2] = 0;
+      trailing_edge(ch, vr, w, f, c);
     } else {
       wt = ch->gw[NG * j + gq];
       f[0] = m2 * w[2] * V1 - m3 * w[1] * V2;
@@ -224,14 +237,19 @@ static an_status finish(const an_chain *ch, an_chain_data *cd) {
 
 /* The head body's acceleration A_0 from its (articulated or composite)
  * inertia IA_0 and bias pA_0, IA_0 A_0 + pA_0 = F: free, F = 0; towed
- * (tow.velocity), A_0 = 0 and F = pA_0 is the tow's wrench, turned into the
- * earth frame in cd->tow.  Nonzero when IA_0 is singular. */
+ * (tow.velocity), A_0 is the head's prescribed motion (tow_head) and F =
+ * IA_0 A_0 + pA_0 the tow's wrench, turned into the earth frame in cd->tow.
+ * Nonzero when IA_0 is singular. */
 static int head_acceleration(const an_chain *ch, an_chain_data *cd) {
   chain_work *wk = cd->work;
   if (ch->m->cfg.tow.on) {
-    memset(cd->A, 0, 6 * sizeof(double));
-    an_mulv(cd->R, wk->pA, cd->tow);
-    an_mulv(cd->R, wk->pA + 3, cd->tow + 3);
+    double F[6];
+    memset(cd->A, 0, 3 * sizeof(double));
+    memcpy(cd->A + 3, wk->tow_alpha, 3 * sizeof(double));
+    an_m6_vec(wk->IA, cd->A, F, 0);
+    for (int k = 0; k < 6; k++) F[k] += wk->pA[k];
+    an_mulv(cd->R, F, cd->tow);
+    an_mulv(cd->R, F + 3, cd->tow + 3);
     return 0;
   }
   double rhs[6];
@@ -438,11 +456,33 @@ static void save_state(const an_chain *ch, const an_chain_data *cd, double *y) {
   }
 }
 
+/* Towed: the head body at time t as the continuous body's towed head frame
+ * (the nose frame) sees it: the nose at the tow's velocity, the orientation
+ * R0 Qh(t) and spin R0 Qh wh of the gait's rotation from the nose to the
+ * body's middle (fixed R0, initial.orientation), its angular acceleration
+ * wdh (body frame) for head_acceleration. */
+static void tow_head(const an_chain *ch, an_chain_data *cd, double t) {
+  const an_config *cfg = &ch->m->cfg;
+  chain_work *wk = cd->work;
+  double q0[4], R0[9], Qh[9], wh[3], R[9], q[4];
+  memcpy(q0, cfg->initial.orientation, sizeof q0);
+  an_quat_normalize(q0);
+  an_quat2mat(q0, R0);
+  an_chain_gait_rotation(ch->m, t, 0, body_mid(ch, 0), ch->substeps, Qh, wh, wk->tow_alpha);
+  an_mulm(R0, Qh, R);
+  an_mat2quat(R, q);
+  double dot = q[0] * cd->q_o[0] + q[1] * cd->q_o[1] + q[2] * cd->q_o[2] + q[3] * cd->q_o[3];
+  for (int k = 0; k < 4; k++) cd->q_o[k] = dot < 0 ? -q[k] : q[k]; /* the state's sign */
+  an_mulv(R, wh, cd->w_o);
+  memcpy(cd->v_o, cfg->tow.velocity, sizeof cd->v_o);
+}
+
 /* Accelerations at the state held in cd at time t (inverse dynamics on the
  * gait, or direct dynamics under torque_fn), and the state's rate into yd. */
 static an_status evaluate(const an_chain *ch, an_chain_data *cd, double t, double *yd) {
   an_status st;
   cd->t = t;
+  if (ch->m->cfg.tow.on) tow_head(ch, cd, t);
   if (cd->mode == AN_CHAIN_PRESCRIBED) {
     an_chain_gait_joints(ch, cd, t, cd->q, cd->nu, cd->nud);
     if (ch->np) an_chain_gait_prismatic(ch, t, cd->s, cd->sd, cd->sdd);
@@ -534,11 +574,7 @@ void an_chain_reset(const an_chain *ch, an_chain_data *cd) {
       cd->v_o[k] += dv[k] + wx[k];
     }
   }
-  if (cfg->tow.on) { /* towed: the tow's velocity, no spin, from the same place */
-    memcpy(cd->v_o, cfg->tow.velocity, sizeof cd->v_o);
-    memset(cd->w_o, 0, sizeof cd->w_o);
-  }
-  memset(cd->tow, 0, sizeof cd->tow);
+  memset(cd->tow, 0, sizeof cd->tow); /* towed: the head's state is set by evaluate */
   wk->k1_valid = 0;
   evaluate(ch, cd, 0, NULL);
 }
@@ -567,6 +603,22 @@ an_status an_chain_step(const an_chain *ch, an_chain_data *cd, double dt) {
   wk->k1_valid = st == AN_OK;
   if (st == AN_OK && !an_finite(wk->y, ny)) st = cd->status = AN_ERR_NAN;
   return st;
+}
+
+/* Lighthill's trailing-edge force on the last vertebra (earth frame) and the
+ * power shed into the wake at the state of the last dynamics; 0 and NAN for
+ * the other fluids. */
+void an_chain_wake(const an_chain *ch, const an_chain_data *cd, double F[3], double *Pw) {
+  F[0] = F[1] = F[2] = 0;
+  *Pw = NAN;
+  if (ch->m->cfg.fluid.model != AN_FLUID_LIGHTHILL) return;
+  const int n = ch->n;
+  const double *R = cd->R + 9 * n, *v = cd->v + 3 * n;
+  double U[3], vr[3], f[3], c[3];
+  an_mulvT(R, ch->m->cfg.fluid.current, U);
+  for (int k = 0; k < 3; k++) vr[k] = v[k] - U[k];
+  *Pw = trailing_edge(ch, vr, cd->w + 3 * n, f, c);
+  an_mulv(R, f, F);
 }
 
 /* P = sum R_j (m v_j + w_j x c_j), H = sum r_j x P_j + R_j (c_j x v_j + I_O w_j). */

@@ -34,6 +34,7 @@ typedef struct {
                                 * Mi + g Ma and its fluid's stretch factor 1 + g */
   double *y, *ys, *k[4];       /* RK4: state, stage state, slopes */
   int ny, k1_valid;
+  double tow_alpha[3]; /* towed: the head body's angular acceleration (body frame) */
   an_ode ode;                  /* dopri5: its state, scratch allocated on the first step */
   const an_chain *ch;          /* the chain, for the ode's rate function */
 } chain_work;

@@ -256,7 +256,12 @@ static void metrics(an_system *s, an_metrics *a) {
   double P = 0;
   for (int j = 1; j <= ch->n; j++) P += joint_power(ch, cd, j);
   an_metrics_point p = {cd->t, {0}, {0}, {0}, P, ch->n, 1, ch->X + 1, cd->Mj + 3, NAN, NAN, NULL, 0,
-                        0, {0}, NAN, {0}}; /* no wake model */
+                        0, {0}, NAN, {0}};
+  if (s->cfg->fluid.model == AN_FLUID_LIGHTHILL) { /* the wake of the last vertebra */
+    p.wake = 1;
+    an_chain_wake(ch, cd, p.tail_force, &p.wake_power);
+    memcpy(p.current, s->cfg->fluid.current, sizeof p.current);
+  }
   memcpy(p.r_o, cd->r_o, sizeof p.r_o);
   memcpy(p.v_o, cd->v_o, sizeof p.v_o);
   memcpy(p.q_o, cd->q_o, sizeof p.q_o);
