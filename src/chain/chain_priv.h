@@ -141,6 +141,12 @@ static inline size_t chain_ny(const an_chain *ch) {
   return 13 + 7 * (size_t)ch->n + (ch->np ? 6 * (size_t)ch->n : 0);
 }
 
+/* Bias wrench of body j less its fluid forces (body frame, about its origin;
+ * chain_fluid.c), at its attitude R, velocity v and spin w (body frame), the
+ * slices' terms times the stretch factor st. */
+void an_chain_body_bias(const an_chain *ch, int j, const double R[9], const double v[3],
+                        const double w[3], double st, double *b);
+
 /* Mid-abscissa of body j (where its frame takes the section's orientation). */
 static inline double body_mid(const an_chain *ch, int j) { return 0.5 * (ch->X[j] + ch->X[j + 1]); }
 
