@@ -1,0 +1,84 @@
+/* The schema of the configuration (its tables in config.c): the kinds of
+ * keys and the sections, shared by the loader (config.c), the cross-key
+ * checks (cfgchecks.c) and the writer (cfgwrite.c). */
+#ifndef AN_CFGSCHEMA_H
+#define AN_CFGSCHEMA_H
+
+#include <stddef.h>
+
+#include "cfgtree.h"
+
+typedef enum {
+  V_NUMBER,  /* one double */
+  V_INTEGER, /* one int */
+  V_VECTOR,  /* a fixed number of doubles */
+  V_TIMES,   /* gait.times: 6 ordered doubles */
+  V_CHOICE,  /* an enum, by name */
+  V_TABLE,   /* body.table */
+  V_LIST,    /* an owned array of doubles (double *) with an int count */
+  V_STRING,  /* a file name, char[AN_PATH] (gait.file, resolved against the config's folder) */
+  V_BOOL,    /* true or false into an int */
+  V_WAVE     /* gait.wave: K1, K2, K3 mappings of an_wave keys */
+} value_kind;
+
+typedef enum {
+  C_PROFILE, C_FLUID, C_GAIT, C_INTEGRATOR, C_DISCRETIZATION, C_JOINT, C_CONTROL, C_FORMAT,
+  C_KINEMATICS
+} choice_field;
+
+typedef struct {
+  const char *name;
+  value_kind kind;
+  size_t off;               /* offset of the double, int or first double */
+  int n;                    /* V_VECTOR, V_TIMES: count; V_CHOICE: names */
+  range_kind range;         /* V_NUMBER */
+  choice_field choice;      /* V_CHOICE */
+  const char *const *names; /* V_CHOICE: names, index = enum value */
+  size_t count_off;         /* V_LIST: offset of the int count */
+} key_spec;
+
+typedef struct {
+  const char *name;
+  const key_spec *keys;
+  int nkeys;
+} section_spec;
+
+/* The sections of the configuration, in the order they are written. */
+extern const section_spec cfg_sections[];
+/* The number of cfg_sections. */
+extern const int cfg_nsections;
+/* The names of body.joint (index = an_joint_kind). */
+extern const char *const cfg_joint_names[];
+/* The names of body.kinematics (index = an_kinematics_kind). */
+extern const char *const cfg_kinematics_names[];
+
+/* The read-only double of cfg at byte offset off. */
+static inline const double *cfield_double(const an_config *cfg, size_t off) {
+  return (const double *)(const void *)((const char *)cfg + off);
+}
+
+/* The read-only int of cfg at byte offset off. */
+static inline int cfield_int(const an_config *cfg, size_t off) {
+  return *(const int *)(const void *)((const char *)cfg + off);
+}
+
+/* The read-only array (double *) of cfg at byte offset off. */
+static inline const double *cfield_array(const an_config *cfg, size_t off) {
+  return *(double *const *)(const void *)((const char *)cfg + off);
+}
+
+/* The current enum value of a choice field. */
+int cfg_choice_get(const an_config *cfg, choice_field f);
+
+/* ------------------------- cross-key checks (cfgchecks.c), read by config.c */
+
+/* Whether wave component w is identically zero: no envelope coefficient,
+ * offset or schedule value other than 0. */
+int cfg_wave_is_zero(const an_wave *w);
+/* Checks whose values come from two keys, after all keys are read (first
+ * fluid.model against body.joint); also derives body.length from the table. */
+int cfg_cross_checks(an_config *cfg, const node *root, ctx *c);
+/* Normalise initial.orientation (warning on stderr when far from unit). */
+int cfg_normalise_orientation(an_config *cfg, const node *root, ctx *c);
+
+#endif

@@ -1,0 +1,126 @@
+/* The writer of the resolved configuration (OUTDIR/config.yaml): every key
+ * of the schema (config.c) as YAML that an_config_load reads back to the
+ * same configuration: an_config_write_yaml. */
+#define _POSIX_C_SOURCE 200809L
+
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cfgschema.h"
+
+/* Write n doubles as a flow list "[a, b, c]". */
+static void write_flow(FILE *f, const double *x, int n) {
+  char buf[32];
+  fputc('[', f);
+  for (int i = 0; i < n; i++) fprintf(f, "%s%s", i ? ", " : "", cfg_fmt_num(x[i], buf, sizeof buf));
+  fputc(']', f);
+}
+
+/* Write the UTF-8 text s inside a YAML double-quoted scalar so that it reads
+ * back to the same bytes: quotes, backslashes, and the characters YAML refuses
+ * or folds (C0 and C1 controls, DEL, U+2028, U+2029, U+FFFE, U+FFFF) escaped. */
+static void put_escaped(FILE *f, const char *s) {
+  for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+    if (*p == '"' || *p == '\\') {
+      fputc('\\', f);
+      fputc(*p, f);
+    } else if (*p < 0x20 || *p == 0x7f) {
+      fprintf(f, "\\x%02x", *p);
+    } else if (p[0] == 0xc2 && p[1] >= 0x80 && p[1] <= 0x9f) {
+      fprintf(f, "\\x%02x", p[1]);
+      p++;
+    } else if (p[0] == 0xe2 && p[1] == 0x80 && (p[2] == 0xa8 || p[2] == 0xa9)) {
+      fputs(p[2] == 0xa8 ? "\\L" : "\\P", f);
+      p += 2;
+    } else if (p[0] == 0xef && p[1] == 0xbf && (p[2] == 0xbe || p[2] == 0xbf)) {
+      fputs(p[2] == 0xbe ? "\\uFFFE" : "\\uFFFF", f);
+      p += 2;
+    } else {
+      fputc(*p, f);
+    }
+  }
+}
+
+/* Write key: "file name" as a YAML double-quoted scalar; a relative name (of
+ * the current folder) is written absolute, so that OUTDIR/config.yaml, read
+ * from its own folder, names the same file. */
+static void write_string(FILE *f, const char *key, const char *s) {
+  char cwd[AN_PATH];
+  fprintf(f, "  %s: \"", key);
+  if (s[0] && s[0] != '/' && getcwd(cwd, sizeof cwd) && strlen(cwd) + 1 + strlen(s) < AN_PATH) {
+    put_escaped(f, cwd);
+    fputc('/', f);
+  }
+  put_escaped(f, s);
+  fputs("\"\n", f);
+}
+
+/* Write one key of cfg at section indentation (nothing for keys not set). */
+static void write_key(const an_config *cfg, const key_spec *k, FILE *f) {
+  char buf[32];
+  int v;
+  switch (k->kind) {
+  case V_NUMBER:
+    fprintf(f, "  %s: %s\n", k->name, cfg_fmt_num(*cfield_double(cfg, k->off), buf, sizeof buf));
+    break;
+  case V_INTEGER: fprintf(f, "  %s: %d\n", k->name, cfield_int(cfg, k->off)); break;
+  case V_VECTOR:
+  case V_TIMES:
+    fprintf(f, "  %s: ", k->name);
+    write_flow(f, cfield_double(cfg, k->off), k->n);
+    fputc('\n', f);
+    break;
+  case V_CHOICE:
+    v = cfg_choice_get(cfg, k->choice);
+    if (k->choice == C_PROFILE && v == AN_PROFILE_TABLE) break; /* the table says it */
+    /* only AN_GAIT_USER has no name in the schema; it cannot be loaded back */
+    fprintf(f, "  %s: %s\n", k->name, v >= 0 && v < k->n ? k->names[v] : "user");
+    break;
+  case V_TABLE:
+    if (cfg->body.profile != AN_PROFILE_TABLE || !cfg->body.table) break;
+    fprintf(f, "  %s:\n", k->name);
+    for (int i = 0; i < cfg->body.ntable; i++) {
+      fputs("    - ", f);
+      write_flow(f, cfg->body.table + 3 * i, 3);
+      fputc('\n', f);
+    }
+    break;
+  case V_STRING: write_string(f, k->name, (const char *)cfg + k->off); break;
+  case V_BOOL: fprintf(f, "  %s: %s\n", k->name, cfield_int(cfg, k->off) ? "true" : "false"); break;
+  case V_WAVE:
+    fprintf(f, "  %s:\n", k->name);
+    for (int p = 0; p < 6; p++) {
+      const an_wave *w = &cfg->gait.wave[p];
+      if (p >= 3 && cfg_wave_is_zero(w) && cfg->body.kinematics < AN_KIN_EXTENSIBLE) continue;
+      fprintf(f, "    %s: {envelope: ", cfg_wave_parts[p]);
+      write_flow(f, w->env, w->nenv);
+      const double x[6] = {w->wavelength, w->period, w->phase, w->offset, w->t_start, w->t_ramp};
+      for (int j = 0; j < 6; j++) fprintf(f, ", %s: %s", cfg_wave_keys[1 + j], cfg_fmt_num(x[j], buf, sizeof buf));
+      fputs(", schedule: ", f);
+      write_flow(f, w->schedule, 6);
+      fprintf(f, ", schedule_value: %s}\n", cfg_fmt_num(w->schedule_value, buf, sizeof buf));
+    }
+    break;
+  case V_LIST:
+    v = cfield_int(cfg, k->count_off);
+    if (v < 0) break; /* automatic */
+    fprintf(f, "  %s: ", k->name);
+    write_flow(f, cfield_array(cfg, k->off), v);
+    fputc('\n', f);
+    break;
+  }
+}
+
+/* Write the configuration as YAML that an_config_load reads back identically. */
+int an_config_write_yaml(const an_config *cfg, FILE *f) {
+  fputs("# anguilla resolved configuration\n", f);
+  for (int s = 0; s < cfg_nsections; s++) {
+    const section_spec *sec = &cfg_sections[s];
+    if (!strcmp(sec->name, "tow") && !cfg->tow.on) continue; /* not towed */
+    fprintf(f, "%s:\n", sec->name);
+    for (int k = 0; k < sec->nkeys; k++) write_key(cfg, &sec->keys[k], f);
+  }
+  if (fflush(f) != 0 || ferror(f)) return -1;
+  return 0;
+}
