@@ -11,6 +11,7 @@
 
 #include "anguilla.h"
 #include "anguilla_chain.h"
+#include "engine.h" /* the phase cache (an_model_private.nslot) */
 
 /* Seconds on a monotonic clock. */
 static double now(void) {
@@ -65,7 +66,7 @@ static double timed(const an_config *c, double T, int reps, int cold, int period
       an_model_free(m);
       m = an_model_create(c, err, sizeof err);
       if (!m) { fprintf(stderr, "bench: %s\n", err); exit(1); }
-      if (!periodic) m->nslot = 0; /* every shape computed anew */
+      if (!periodic) m->priv->nslot = 0; /* every shape computed anew */
       d = an_data_create(m);
     }
     w[r] = run(m, d, T);

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "testutil.h"
+#include "engine.h" /* the phase cache's grid (an_model_private) */
 
 /* The same law as the built-in type of c, written as a wave. */
 static an_config as_wave(const an_config *src) {
@@ -137,7 +138,7 @@ static void test_table_periodic(void **state) {
   an_config t;
   assert_int_equal(load_yaml(yaml, &t, err, sizeof err), 0);
   an_model *m = tu_model(&t);
-  assert_true(m->nslot == 100); /* the phase cache applies to it too */
+  assert_true(m->priv->nslot == 100); /* the phase cache applies to it too */
   an_model *law = tu_model(&c);
   double K0[3], K1[3], d0[3], d1[3], e0[3], e1[3], Kl[3], dl[3], el[3];
   an_curvature(m, 1.0, 0.3, K0, d0, e0);

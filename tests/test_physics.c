@@ -516,8 +516,8 @@ static void test_phase_cache(void **state) {
   an_config c = tu_paper(AN_GAIT_SPIRAL);
   c.gait.k1_amplitude = 0.2;
   an_model *m1 = tu_model(&c), *m2 = tu_model(&c);
-  assert_true(m1->nslot == 100); /* T / (dt/2) phases after t_ramp = 1 s */
-  m2->nslot = 0;
+  assert_true(m1->priv->nslot == 100); /* T / (dt/2) phases after t_ramp = 1 s */
+  m2->priv->nslot = 0;
   an_data *d1 = an_data_create(m1), *d2 = an_data_create(m2);
   assert_int_equal(an_advance(m1, d1, 6.0), AN_OK);
   assert_int_equal(an_advance(m2, d2, 6.0), AN_OK);

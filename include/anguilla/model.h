@@ -34,12 +34,9 @@ typedef struct an_model {
   double *Cad1, *Cam1;
   double Cd_head, Cm_head;
   int fluid_on;
-  struct an_model_private *priv; /* private: per-point constants, gait tables and
-                                  * breakpoints (src/engine/engine.h) */
-  /* periodic regime of the law: K_d(., t + T) = K_d(., t) for t >= t_periodic;
-   * the shapes at the nslot phases t_periodic + k dt/2 are then computed once */
-  double t_periodic, tslot;
-  int nslot;       /* 0: not periodic, or not on a grid of RK4 steps */
+  struct an_model_private *priv; /* private: per-point constants, gait tables,
+                                  * breakpoints, the phase cache's grid
+                                  * (src/engine/engine.h) */
 } an_model;
 
 /* Build the model from a configuration; NULL on error with a message in err. */

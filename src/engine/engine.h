@@ -45,6 +45,10 @@ struct an_model_private {
                           * the shapes take the stretch-shear path (kinematics.c) */
   int nbreak;            /* gait time breakpoints (steps land on them) */
   double tbreak[48];     /* at most 8 per wave component */
+  /* periodic regime of the law: K_d(., t + T) = K_d(., t) for t >= t_periodic;
+   * the shapes at the nslot phases t_periodic + k dt/2 are then computed once */
+  double t_periodic, tslot;
+  int nslot;             /* 0: not periodic, or not on a grid of RK4 steps */
 };
 
 /* Head state in the head frame for the wrench loop. */
@@ -66,7 +70,7 @@ static inline void an_headvel_of(const an_model *m, const double R[9], const dou
 typedef struct an_work {
   struct an_shape shape[AN_NCACHE]; /* the last shapes, by time */
   int next;
-  struct an_shape *pslot; /* periodic regime: one shape per phase (an_model.nslot) */
+  struct an_shape *pslot; /* periodic regime: one shape per phase (an_model_private.nslot) */
   int npslot;             /* slots allocated (0: no periodic cache) */
   double *K, *Kd, *Kdd;   /* npoint x 3: the gait at one time */
   double *tr;             /* 9 x npoint: translation densities (kinematics.c) */

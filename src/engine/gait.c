@@ -189,15 +189,15 @@ int an_gait_prepare(an_model *m, char *err, size_t errlen) {
   /* periodic after the last breakpoint, with period T; used on the grid of
    * the RK4 stage times when T is a whole number of half steps */
   double T = breakpoints(m);
-  m->nslot = 0;
+  m->priv->nslot = 0;
   double half = 0.5 * cfg->numerics.dt, r = T / half;
   if (T > 0 && cfg->numerics.integrator == AN_INT_RK4 && fabs(r - nearbyint(r)) < 1e-9 * r &&
       r <= 1e5) {
     double tb = 0;
     for (int k = 0; k < pv->nbreak; k++) tb = fmax(tb, pv->tbreak[k]);
-    m->tslot = half;
-    m->t_periodic = ceil(tb / half - 1e-9) * half;
-    m->nslot = (int)nearbyint(r);
+    m->priv->tslot = half;
+    m->priv->t_periodic = ceil(tb / half - 1e-9) * half;
+    m->priv->nslot = (int)nearbyint(r);
   }
   return 0;
 }

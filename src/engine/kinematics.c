@@ -273,11 +273,11 @@ AN_HOT void an_shape_compute(const an_model *m, an_work *wk, double t, struct an
  * (0 <= k < nslot), where the law takes the same values; else t itself. */
 static double shape_time(const an_model *m, double t, int *slot) {
   *slot = -1;
-  if (m->nslot <= 0 || t < m->t_periodic - 1e-6 * m->tslot) return t;
-  double x = (t - m->t_periodic) / m->tslot, k = nearbyint(x);
+  if (m->priv->nslot <= 0 || t < m->priv->t_periodic - 1e-6 * m->priv->tslot) return t;
+  double x = (t - m->priv->t_periodic) / m->priv->tslot, k = nearbyint(x);
   if (fabs(x - k) > 1e-6) return t;
-  *slot = (int)fmod(k, (double)m->nslot);
-  return m->t_periodic + *slot * m->tslot;
+  *slot = (int)fmod(k, (double)m->priv->nslot);
+  return m->priv->t_periodic + *slot * m->priv->tslot;
 }
 
 /* The shape at time t from the caches (the phase slots of the periodic regime,

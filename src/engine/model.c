@@ -101,12 +101,12 @@ an_data *an_data_create(const an_model *m) {
   }
   /* the periodic phase slots, when they fit in AN_PCACHE_BYTES */
   size_t per = (size_t)AN_S_N * P;
-  if (m->nslot > 0 && (size_t)m->nslot * per * sizeof(double) <= AN_PCACHE_BYTES) {
-    wk->pslot = calloc((size_t)m->nslot, sizeof(struct an_shape));
-    double *pb = alloc_cache((size_t)m->nslot * per * sizeof(double));
+  if (m->priv->nslot > 0 && (size_t)m->priv->nslot * per * sizeof(double) <= AN_PCACHE_BYTES) {
+    wk->pslot = calloc((size_t)m->priv->nslot, sizeof(struct an_shape));
+    double *pb = alloc_cache((size_t)m->priv->nslot * per * sizeof(double));
     if (wk->pslot && pb) {
-      wk->npslot = m->nslot;
-      for (int k = 0; k < m->nslot; k++) wk->pslot[k].S = pb + (size_t)k * per;
+      wk->npslot = m->priv->nslot;
+      for (int k = 0; k < m->priv->nslot; k++) wk->pslot[k].S = pb + (size_t)k * per;
     } else {
       free(wk->pslot);
       free(pb);
