@@ -1,7 +1,8 @@
 /* libhdf5 linked into the anguilla program (Debian's libhdf5.a, when the
  * build finds it): the HDF5 sink takes this table instead of loading the
  * shared library and its 35 dependencies, 20 ms of every hdf5 run
- * (docs/performance.md "End to end").  Without AN_HDF5_LINKED, nothing. */
+ * (docs/performance.md, "The Python package and the command line end to
+ * end").  Without AN_HDF5_LINKED, nothing. */
 #ifdef AN_HDF5_LINKED
 #include "h5api.h"
 

@@ -49,8 +49,8 @@ int sweep_cores(void) {
 
 /* Keep freed memory in the process for the next run: glibc would give each
  * run's few MB back to the kernel and fault them in again for the next (a
- * page fault costs microseconds on a virtual machine: 40 % of a 10 s
- * propulsion run in a sweep; docs/performance.md "Sweeps"). */
+ * page fault costs about 10 us on a virtual machine: a third of a sweep of
+ * 10 s propulsion runs was system time; docs/performance.md "Sweeps"). */
 void sweep_keep_memory(void) {
 #if defined(M_TRIM_THRESHOLD) && defined(M_MMAP_THRESHOLD)
   mallopt(M_TRIM_THRESHOLD, 512 << 20);

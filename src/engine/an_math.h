@@ -6,8 +6,8 @@
 #include <math.h>
 
 /* A hot kernel: on x86-64 with GCC, an AVX2 copy beside the portable one,
- * chosen when the program loads (ifunc; docs/performance.md "Instruction
- * sets").  The same bits either way: ISO C mode contracts no FMA and no
+ * chosen when the program loads (ifunc; docs/performance.md "Portable
+ * build").  The same bits either way: ISO C mode contracts no FMA and no
  * reduction is reordered (make arch-check).  -DAN_NO_DISPATCH turns it off. */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(AN_NO_DISPATCH)
 #define AN_HOT __attribute__((target_clones("avx2", "default")))
