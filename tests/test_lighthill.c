@@ -502,6 +502,34 @@ static void test_discrete_chain(void **state) {
   assert_true(ew[0] > 1.7 * ew[1] && ew[1] > 1.7 * ew[2] && ew[2] < 0.2 * W);
 }
 
+/* Whether the summary of run c has a warning containing text. */
+static int warns(const an_config *c, const char *text) {
+  an_run_summary sum;
+  char err[512];
+  if (an_run(c, NULL, NULL, &sum, err, sizeof err)) fail_msg("an_run: %s", err);
+  int found = 0;
+  for (int i = 0; i < sum.nwarnings; i++) found |= strstr(sum.warnings[i], text) != NULL;
+  an_run_summary_free(&sum);
+  return found;
+}
+
+/* 11. A twisting gait under the lighthill fluid says that its energy balance
+ *     has a known gap (docs/model.md "A twisting gait"); no twist, or
+ *     Morison's fluid, says nothing of it. */
+static void test_twist_warning(void **state) {
+  (void)state;
+  static const struct { an_fluid_kind model; double k1; int warned; } cases[] = {
+      {AN_FLUID_LIGHTHILL, 0.0, 0}, {AN_FLUID_LIGHTHILL, 0.5, 1}, {AN_FLUID_MORISON, 0.5, 0}};
+  for (int k = 0; k < 3; k++) {
+    an_config c = tu_paper(AN_GAIT_SPIRAL);
+    c.numerics.t_end = 1.0;
+    c.output.nsnapshots = 0;
+    c.fluid.model = cases[k].model;
+    c.gait.k1_amplitude = cases[k].k1;
+    assert_int_equal(warns(&c, "fluid.model: lighthill with a twist rate"), cases[k].warned);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_rigid_conservation),
@@ -514,6 +542,7 @@ int main(void) {
       cmocka_unit_test(test_lighthill_1960_thrust),
       cmocka_unit_test(test_symmetries),
       cmocka_unit_test(test_discrete_chain),
+      cmocka_unit_test(test_twist_warning),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

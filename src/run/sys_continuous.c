@@ -190,12 +190,23 @@ static void metrics(an_system *s, an_metrics *a) {
   an_metrics_sample(a, c->m, c->d[SYS_MAIN]);
 }
 
-/* Sections through each other at the main instance's state. */
+/* Sections through each other at the main instance's state; with the
+ * lighthill fluid, a twist rate (its energy balance's known gap). */
 static void check(an_system *s, an_warnings *w) {
   continuous *c = (continuous *)s;
   const an_model *m = c->m;
   an_data *d = c->d[SYS_MAIN];
   const double *K = ((an_work *)d->work)->K; /* the gait at d->t, after an_fields */
+  if (m->cfg.fluid.model == AN_FLUID_LIGHTHILL && !(w->seen & AN_WARN_TWIST)) {
+    const double *Kd = ((an_work *)d->work)->Kd;
+    double mx = 0;
+    for (int i = 0; i < m->nnode; i++) mx = fmax(mx, fabs(Kd[6 * i]));
+    if (mx > 0)
+      an_warn(w, AN_WARN_TWIST, "fluid.model: lighthill with a twist rate (|dK1/dt| up to %.3g "
+              "1/(m s) at t = %.6g s): the reactive model's energy balance misses the roll flux "
+              "working against it, -int V1 C_am1 Omega1 dK1/dt dX (docs/model.md, \"A twisting "
+              "gait\"): the power and the wake metrics are off by that much", mx, d->t);
+  }
   double *Kn = s->row;
   int N = m->nnode;
   if (N > 256) N = 256; /* the nodes' curvature, at most 256 of them into the scratch */
