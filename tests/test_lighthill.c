@@ -502,6 +502,29 @@ static void test_discrete_chain(void **state) {
   assert_true(ew[0] > 1.7 * ew[1] && ew[1] > 1.7 * ew[2] && ew[2] < 0.2 * W);
 }
 
+/* 12. A discrete lighthill body swims free: the paper body (its graded mesh
+ *     ends with a zero slope at the pointed tail, where the trailing edge's
+ *     coefficients are read) runs without NaN, and its pointed tail sheds
+ *     nothing, as the continuous body's: wake power and thrust 0. */
+static void test_discrete_free_pointed(void **state) {
+  (void)state;
+  an_config c = tu_paper(AN_GAIT_PROPULSION);
+  c.fluid.model = AN_FLUID_LIGHTHILL;
+  c.body.discretization = AN_DISCRETE;
+  c.numerics.t_end = 3.0;
+  c.output.nsnapshots = 0;
+  an_run_summary sum;
+  char err[512];
+  int rc = an_run(&c, NULL, NULL, &sum, err, sizeof err);
+  print_message("rc %d, %s: speed %.4g m/s, wake power %.3g W, thrust %.3g N\n", rc,
+                sum.status, sum.metrics.speed, sum.metrics.wake_power_mean,
+                sum.metrics.thrust_mean);
+  assert_int_equal(rc, 0);
+  assert_true(sum.metrics.speed > 0.01);
+  assert_true(sum.metrics.wake_power_mean == 0 && sum.metrics.thrust_mean == 0);
+  an_run_summary_free(&sum);
+}
+
 /* Whether the summary of run c has a warning containing text. */
 static int warns(const an_config *c, const char *text) {
   an_run_summary sum;
@@ -543,6 +566,7 @@ int main(void) {
       cmocka_unit_test(test_symmetries),
       cmocka_unit_test(test_discrete_chain),
       cmocka_unit_test(test_twist_warning),
+      cmocka_unit_test(test_discrete_free_pointed),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

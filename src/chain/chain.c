@@ -33,6 +33,7 @@ static double fine_at(const an_model *m, const double *f, int st, double X) {
   for (int it = 0; it < 30; it++) {
     double g = X0 * 2 * (u - 0.5) * (u - 1) - Xm * 4 * u * (u - 1) + X1 * 2 * u * (u - 0.5) - X;
     double dg = X0 * (4 * u - 3) - Xm * (8 * u - 4) + X1 * (4 * u - 1);
+    if (g == 0 || dg == 0) break; /* at a node; a graded map's end has slope 0 (the tail) */
     double du = g / dg;
     u -= du;
     if (fabs(du) < 1e-15) break;
