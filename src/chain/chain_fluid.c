@@ -13,12 +13,8 @@
 static double trailing_edge(const an_chain *ch, const double vr[3], const double w[3],
                             double f[3], double c[3]) {
   const double s = ch->len[ch->n], *C = ch->gC + NGC * NG * (ch->n + 1);
-  const double m2 = C[4], m3 = C[5], J = C[6];
-  const double V0 = vr[0], V1 = vr[1] + w[2] * s, V2 = vr[2] - w[1] * s;
-  const double e = 0.5 * (m2 * V1 * V1 + m3 * V2 * V2 + J * w[0] * w[0]);
-  f[0] = -e, f[1] = V0 * m2 * V1, f[2] = V0 * m3 * V2;
-  c[0] = V0 * J * w[0], c[1] = c[2] = 0;
-  return -V0 * e;
+  const double V[3] = {vr[0], vr[1] + w[2] * s, vr[2] - w[1] * s};
+  return -V[0] * an_lighthill_slice_flux(C[4], C[5], C[6], V, w[0], f, c);
 }
 
 /* Lighthill's reactive slice wrench less Morison's, on a rigid vertebra
@@ -32,20 +28,14 @@ static void reactive_bias(const an_chain *ch, int j, const double vr[3], const d
     const int tail = gq == NG;
     if (tail && j < ch->n) break;
     const double s = tail ? ch->len[j] : ch->gs[NG * j + gq];
-    const double *C = ch->gC + NGC * (tail ? NG * (ch->n + 1) : NG * j + gq);
-    const double m2 = st * C[4], m3 = st * C[5], J = st * C[6];
-    const double V0 = vr[0], V1 = vr[1] + w[2] * s, V2 = vr[2] - w[1] * s;
-    double f[3], c[3], wt = 1;
+    double f[3] = {0, 0, 0}, c[3] = {0, 0, 0}, wt = 1;
     if (tail) {
       trailing_edge(ch, vr, w, f, c);
     } else {
+      const double *C = ch->gC + NGC * (NG * j + gq);
       wt = ch->gw[NG * j + gq];
-      f[0] = m2 * w[2] * V1 - m3 * w[1] * V2;
-      f[1] = m2 * w[2] * V0 + (m3 - m2) * w[0] * V2;
-      f[2] = -m3 * w[1] * V0 + (m3 - m2) * w[0] * V1;
-      c[0] = -(m3 - m2) * V1 * V2;
-      c[1] = -J * w[0] * w[2] + m3 * V0 * V2;
-      c[2] = J * w[0] * w[1] - m2 * V0 * V1;
+      an_reactive_bias(st * C[4], st * C[5], st * C[6], vr[0], vr[1] + w[2] * s,
+                       vr[2] - w[1] * s, w[0], w[1], w[2], f, c);
     }
     b[0] -= wt * f[0];
     b[1] -= wt * f[1];
@@ -61,7 +51,7 @@ static void reactive_bias(const an_chain *ch, int j, const double vr[3], const d
  * the slices' terms (Ds, Dss, drag) times the stretch factor st (1 without
  * prismatic joints). */
 void an_chain_body_bias(const an_chain *ch, int j, const double R[9], const double v[3],
-                      const double w[3], double st, double *b) {
+                        const double w[3], double st, double *b) {
   const double *pr = ch->prop + P_N * j;
   double c[3] = {pr[P_S], 0, 0}, wc[3], wwc[3], Iw[3], wIw[3];
   an_cross(w, c, wc);

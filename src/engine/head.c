@@ -104,12 +104,10 @@ densities(const an_model *restrict m, const struct an_shape *restrict s, const a
     double ts1 = -J2 * A1 - (W2 * JW0 - W0 * JW2);
     double ts2 = -J3 * A2 - (W0 * JW1 - W1 * JW0);
     if (lh) { /* reactive bias: C (Omega x V) - Omega x (C V); -Omega x (J W0 e1) - V x (C V) */
-      fs0 += cm2 * W2 * V1 - cm3 * W1 * V2;
-      fs1 += cm2 * W2 * V0 + (cm3 - cm2) * W0 * V2;
-      fs2 += -cm3 * W1 * V0 + (cm3 - cm2) * W0 * V1;
-      ts0 -= (cm3 - cm2) * V1 * V2;
-      ts1 += -cam * W0 * W2 + cm3 * V0 * V2;
-      ts2 += cam * W0 * W1 - cm2 * V0 * V1;
+      double fb[3] = {fs0, fs1, fs2}, tb[3] = {ts0, ts1, ts2};
+      an_reactive_bias(cm2, cm3, cam, V0, V1, V2, W0, W1, W2, fb, tb);
+      fs0 = fb[0], fs1 = fb[1], fs2 = fb[2];
+      ts0 = tb[0], ts1 = tb[1], ts2 = tb[2];
     }
     double wt = 1.0;
     if (!with_acc) { /* moment at the head: r_e x f + tau */
@@ -169,8 +167,8 @@ double an_lighthill_flux(const an_model *m, const struct an_shape *s, const an_h
   const double th = m->priv->strain ? 1.0 + s->S[(size_t)AN_S_GM * P + p] : 1.0;
   const double m2 = th * C[(size_t)AN_C_LM2 * P + p], m3 = th * C[(size_t)AN_C_LM3 * P + p];
   const double J = th * C[(size_t)AN_C_AM1 * P + p];
-  const double e = 0.5 * (m2 * V[1] * V[1] + m3 * V[2] * V[2] + J * W[0] * W[0]);
-  const double Gs[3] = {-e, V[0] * m2 * V[1], V[0] * m3 * V[2]}, Hs[3] = {V[0] * J * W[0], 0, 0};
+  double Gs[3], Hs[3];
+  const double e = an_lighthill_slice_flux(m2, m3, J, V, W[0], Gs, Hs);
   an_mulv(Q, Gs, G);
   an_mulv(Q, Hs, H);
   if (v) {

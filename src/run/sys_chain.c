@@ -10,14 +10,13 @@
 #include "engine.h"
 #include "system.h"
 
-static const char *const HEAD_COLS[] = {"t",  "x",  "y",  "z",  "qw", "qx", "qy",
-                                        "qz", "vx", "vy", "vz", "wx", "wy", "wz",
-                                        "Px", "Py", "Pz", "Hx", "Hy", "Hz"};
+#define CHAIN_HEAD_BASE                                                                   \
+  "t", "x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz", "Px", "Py", \
+      "Pz", "Hx", "Hy", "Hz"
+static const char *const HEAD_COLS[] = {CHAIN_HEAD_BASE};
 /* towed runs (tow.velocity) append the tow's wrench on the head (an_chain_data.tow) */
-static const char *const HEAD_TOW_COLS[] = {
-    "t",  "x",  "y",  "z",  "qw", "qx", "qy", "qz",     "vx",     "vy",     "vz",     "wx",
-    "wy", "wz", "Px", "Py", "Pz", "Hx", "Hy", "Hz", "tow_fx", "tow_fy", "tow_fz", "tow_mx",
-    "tow_my", "tow_mz"};
+static const char *const HEAD_TOW_COLS[] = {CHAIN_HEAD_BASE, "tow_fx", "tow_fy", "tow_fz",
+                                            "tow_mx", "tow_my", "tow_mz"};
 static const char *const TORQUE_COLS[] = {"t", "X", "M1", "M2", "M3", "n1", "n2", "n3", "joint"};
 static const char *const JOINTS_COLS[] = {"t",    "joint", "X",    "q0",   "q1",   "q2",
                                           "q3",   "nu1",   "nu2",  "nu3",  "nud1", "nud2",
