@@ -22,7 +22,13 @@ HDF5_LINKED ?= $(shell for d in $$(pkg-config --libs-only-L hdf5 2>/dev/null | s
                  /usr/lib/$$($(CC) -print-multiarch 2>/dev/null)/hdf5/serial; do \
                  [ -f $$d/libhdf5.a ] && { echo $$d/libhdf5.a; break; }; done)
 APP_H5   = $(if $(HDF5_LINKED),-DAN_HDF5_LINKED)
-APP_LIBS = $(if $(HDF5_LINKED),$(HDF5_LINKED) -lsz -lz)
+# and the program links the other libraries' .a in too where Debian's -dev
+# packages have them, and is not position independent: a start loads and
+# relocates 3 shared libraries instead of 10 (docs/performance.md "End to end")
+APP_LIB  = $(shell p=$$($(CC) -print-file-name=lib$(1).a); [ -f "$$p" ] && echo "$$p" || echo -l$(1))
+APP_LIBS := $(if $(HDF5_LINKED),$(HDF5_LINKED) $(call APP_LIB,sz) $(call APP_LIB,aec) $(call APP_LIB,z)) \
+            $(call APP_LIB,yaml) $(call APP_LIB,gsl) $(call APP_LIB,gslcblas)
+APP_LDFLAGS ?= -no-pie
 override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS) $(if $(HDF5_SONAME),-DAN_HDF5_SONAME='"$(HDF5_SONAME)"')
 LDLIBS   = -lyaml -lgsl -lgslcblas -lnlopt -ldl -lm -pthread
 BUILD   ?= build
@@ -61,7 +67,7 @@ $(BUILD)/pic/%.o: src/%.c $(LIB_HDR)
 $(BUILD)/libanguilla.a: $(LIB_OBJ)
 	ar rcs $@ $^
 $(BUILD)/anguilla: $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a
-	$(CC) $(CFLAGS) $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_LIBS) $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) $(APP_LDFLAGS) $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_LIBS) $(LDLIBS) -o $@
 # anguilla view's page: viewer/ and three.js (Debian's libjs-three) as C arrays
 THREE_DIR ?= /usr/share/javascript/three
 VIEW_ASSETS = view_page_html viewer/page.html view_app_js viewer/view.js \

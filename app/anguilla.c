@@ -41,7 +41,8 @@ static const char *HELP =
     "or no working gnuplot).\n";
 
 static const char *RUN_HELP =
-    "usage: anguilla run CONFIG.yaml [-o OUTDIR] [--set KEY=VALUE]... [--plot] [--view] [--quiet]\n\n"
+    "usage: anguilla run CONFIG.yaml [-o OUTDIR] [--set KEY=VALUE]... [--plot] [--view] [--quiet]\n"
+    "                    [--threads 1|2]\n\n"
     "  CONFIG.yaml        the configuration (sections body, fluid, gait, initial,\n"
     "                     numerics, output; README.md lists every key)\n"
     "  -o, --out OUTDIR   where the files go (default: out)\n"
@@ -51,7 +52,11 @@ static const char *RUN_HELP =
     "                     OUTDIR` (needs gnuplot; checked before the run)\n"
     "  --view             write frames.bin (output.frames, 25 per second unless set)\n"
     "                     and then OUTDIR/view.html, as `anguilla view OUTDIR`\n"
-    "  -q, --quiet        print nothing on success\n\n"
+    "  -q, --quiet        print nothing on success\n"
+    "  --threads 1|2      2: the trajectory on a second thread while this one\n"
+    "                     computes the fields and writes the files (same results\n"
+    "                     to the bit; a fixed-step continuous run without a user\n"
+    "                     gait); default 2 where two processors are free, else 1\n\n"
     "files written in OUTDIR: head.csv, fields.csv, torque.csv, body.csv,\n"
     "config.yaml (the resolved configuration), summary.json; with output.format:\n"
     "hdf5 one run.h5 instead.\n";
@@ -153,7 +158,7 @@ static void print_report(const char *cfg_path, const char *outdir, const an_run_
 static int cmd_run(int argc, char **argv) {
   const char *cfg_path = NULL, *outdir = "out";
   char **sets = calloc((size_t)argc + 1, sizeof(char *));
-  int nset = 0, quiet = 0, plot = 0, view = 0;
+  int nset = 0, quiet = 0, plot = 0, view = 0, threads = sweep_cores() >= 2 ? 2 : 1;
   for (int i = 0; i < argc; i++) {
     const char *a = argv[i];
     if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -172,6 +177,14 @@ static int cmd_run(int argc, char **argv) {
       sets[nset++] = (char *)a + 6;
     } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
       quiet = 1;
+    } else if (!strcmp(a, "--threads") || !strncmp(a, "--threads=", 10)) {
+      const char *v = a[9] == '=' ? a + 10 : ++i < argc ? argv[i] : "";
+      if (strcmp(v, "1") && strcmp(v, "2")) {
+        fprintf(stderr, "anguilla run: --threads takes 1 or 2, got '%s' (anguilla run --help)\n", v);
+        free(sets);
+        return 2;
+      }
+      threads = v[0] - '0';
     } else if (!strcmp(a, "--plot")) {
       plot = 1;
     } else if (!strcmp(a, "--view")) {
@@ -218,7 +231,8 @@ static int cmd_run(int argc, char **argv) {
   }
   app_catch_stop_signals();
   progress_state bar = {!quiet && isatty(2), quiet, now(), now(), 0, 0};
-  an_run_options opt = {&app_stop, progress, &bar};
+  an_run_options opt = {.stop = &app_stop, .progress = progress, .progress_user = &bar,
+                        .threads = threads};
   an_run_summary sum;
   int rc = an_run(&cfg, sink, &opt, &sum, err, sizeof err);
   progress_clear(&bar);

@@ -2,9 +2,10 @@
  * (docs/sweeps.md): every run of the sweep's design on J threads, or on the
  * ranks of mpirun (built with mpicc: build/anguilla-mpi), into
  * OUTDIR/results.csv; a stopped sweep resumes with the same command. */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
 
 #include <malloc.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -41,8 +42,13 @@ double sweep_now(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* Processors online. */
+/* Processors this process may run on (its affinity: taskset, a Slurm or
+ * container CPU set), else those online. */
 int sweep_cores(void) {
+#ifdef CPU_COUNT
+  cpu_set_t set;
+  if (!sched_getaffinity(0, sizeof set, &set) && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+#endif
   long n = sysconf(_SC_NPROCESSORS_ONLN);
   return n > 0 ? (int)n : 1;
 }

@@ -77,16 +77,17 @@ static double timed(const an_config *c, double T, int reps, int cold, int period
   return median(w, reps);
 }
 
-/* Median wall time of reps whole runs of c through the run loop (an_run) into
- * no sink (sink 0), memory (1) or the files of dir (2). */
-static double timed_run(const an_config *c, int sink, int reps) {
+/* Median wall time of reps whole runs of c through the run loop (an_run) on
+ * threads threads into no sink (sink 0), memory (1) or the files of dir (2). */
+static double timed_run(const an_config *c, int sink, int threads, int reps) {
   double w[16];
   char err[512];
   for (int r = 0; r < reps; r++) {
     an_sink *k = sink == 1 ? an_sink_memory() : sink == 2 ? an_sink_files("build/bench-run", err, sizeof err) : NULL;
     an_run_summary s;
+    an_run_options o = {.threads = threads};
     double t0 = now();
-    if (an_run(c, k, NULL, &s, err, sizeof err)) { fprintf(stderr, "bench: %s\n", err); exit(1); }
+    if (an_run(c, k, &o, &s, err, sizeof err)) { fprintf(stderr, "bench: %s\n", err); exit(1); }
     w[r] = now() - t0;
     an_run_summary_free(&s);
     an_sink_free(k);
@@ -101,10 +102,12 @@ static void run_loop(void) {
   an_config_resolve(&c); /* the snapshots every second, as the example */
   printf("\n5. The 10 s spiral through the run loop (an_run: fields, metrics, warnings at every step)\n");
   const char *what[3] = {"no sink (sweeps)", "memory sink (bindings)", "files sink (CSV, the CLI)"};
-  for (int k = 0; k < 3; k++) {
-    double w = timed_run(&c, k, 9);
-    printf("   %-40s %8.3f ms %8.0f x real time\n", what[k], 1e3 * w, 10 / w);
-  }
+  for (int th = 1; th <= 2; th++)
+    for (int k = 0; k < 3; k++) {
+      double w = timed_run(&c, k, th, 9);
+      printf("   %-30s %d thread%s %8.3f ms %8.0f x real time\n", what[k], th, th > 1 ? "s" : " ",
+             1e3 * w, 10 / w);
+    }
   an_config_free(&c);
 }
 

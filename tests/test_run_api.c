@@ -101,7 +101,7 @@ static void test_stop_flag(void **state) {
   (void)state;
   an_config c = short_run(1, 0.1);
   volatile sig_atomic_t stop = SIGINT;
-  an_run_options opt = {&stop, NULL, NULL};
+  an_run_options opt = {.stop = &stop};
   an_run_summary s;
   char err[256];
   assert_int_equal(an_run(&c, NULL, &opt, &s, err, sizeof err), 1);

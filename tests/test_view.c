@@ -264,7 +264,7 @@ static void test_interrupted(void **state) {
   fx *f = *state;
   an_config c = frames_run(AN_GAIT_PROPULSION, 2, -1, 25);
   volatile sig_atomic_t stop = 0;
-  an_run_options opt = {&stop, stop_at_half, (void *)&stop};
+  an_run_options opt = {.stop = &stop, .progress = stop_at_half, .progress_user = (void *)&stop};
   char err[512], dir[PATH_LEN], p[PATH_LEN];
   in_dir(f, "run", dir);
   an_sink *fs = an_sink_files(dir, err, sizeof err);

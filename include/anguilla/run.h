@@ -126,6 +126,10 @@ typedef struct an_run_options {
   /* called after every step (cheap: the callee rate-limits itself) */
   void (*progress)(void *user, double t, double t_end);
   void *progress_user;
+  /* 2: the trajectory on a thread of its own, the fields, rows and files on
+   * the caller's (a fixed-step continuous run without a user gait; the
+   * results are the same bits); 0 or 1: all on the caller's thread */
+  int threads;
 } an_run_options;
 
 /* Run configuration cfg (resolved: an_config_resolve) to its t_end into sink

@@ -178,10 +178,14 @@ def _memory_tables(sink):
     return tables
 
 
-def run(cfg):
+def run(cfg, threads=1):
     """Run configuration cfg (a Config, or a path) to its t_end in memory;
     no files are written.  A numerical failure is a Run whose status says
-    it; bad input raises ConfigError."""
+    it; bad input raises ConfigError.  threads=2 makes the trajectory on a
+    second thread while this one computes the fields (a fixed-step
+    continuous run without a Python gait; the same results to the bit)."""
+    if threads not in (1, 2):
+        raise ValueError("anguilla.run: threads must be 1 or 2, got %r" % (threads,))
     if not isinstance(cfg, Config):
         cfg = load(cfg)
     c = cfg._resolved()
@@ -190,7 +194,8 @@ def run(cfg):
     if sink == ffi.NULL or summ == ffi.NULL:
         raise MemoryError("anguilla: out of memory")
     err = ffi.new("char[]", _ERRLEN)
-    rc = lib.an_run(c, sink, ffi.NULL, summ, err, _ERRLEN)
+    opt = ffi.new("an_run_options *", {"threads": threads})
+    rc = lib.an_run(c, sink, opt, summ, err, _ERRLEN)
     cfg._reraise()
     if rc == 2:
         raise ConfigError(ffi.string(err).decode())

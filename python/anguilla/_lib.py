@@ -14,7 +14,12 @@ typedef struct an_config an_config;
 typedef struct an_model an_model;
 typedef struct an_sink an_sink;
 typedef struct an_run_summary an_run_summary;
-typedef struct an_run_options an_run_options;
+typedef struct an_run_options {
+  volatile int *stop;
+  void (*progress)(void *user, double t, double t_end);
+  void *progress_user;
+  int threads;
+} an_run_options;
 typedef void (*an_body_curvature_fn)(int n, const double *X, double t, void *user,
                                      double *K, double *Kdot, double *Kddot);
 typedef struct an_data {

@@ -148,21 +148,22 @@ def cli():
     """Section 5: wall and CPU time of the whole program, files included."""
     print("5. The CLI's spiral example end to end (anguilla run, files written, 10 s simulated)")
     with tempfile.TemporaryDirectory() as d:
-        for fmt in ("csv", "hdf5"):
+        for fmt, th in (("csv", 1), ("csv", 2), ("hdf5", 1), ("hdf5", 2)):
             out = os.path.join(d, fmt)
             walls, cpus = [], []
             for _ in range(REPS):
                 r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
                 t0 = time.perf_counter()
                 subprocess.run([CLI, "run", SPIRAL, "-o", out, "-q", "--set",
-                                "output.format=" + fmt], check=True)
+                                "output.format=" + fmt, "--threads", str(th)], check=True)
                 walls.append(time.perf_counter() - t0)
                 r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
                 cpus.append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
             size = sum(os.path.getsize(os.path.join(out, f)) for f in os.listdir(out))
-            w = min(walls)
-            print("   %-5s %8.2f ms wall (%6.0f x real time), %6.2f ms CPU, %.2f MB"
-                  % (fmt, 1e3 * w, 10 / w, 1e3 * min(cpus), size / 1e6))
+            w, wm = min(walls), sorted(walls)[len(walls) // 2]
+            print("   %-5s --threads %d %8.2f ms wall best, %8.2f median (%6.0f x real time), "
+                  "%6.2f ms CPU, %.2f MB" % (fmt, th, 1e3 * w, 1e3 * wm, 10 / wm, 1e3 * min(cpus),
+                                             size / 1e6))
 
 
 if __name__ == "__main__":

@@ -33,6 +33,19 @@ def test_run_equals_cli_files(anguilla, example, tmp_path):
     assert_run_equals_files(r, tmp_path)
 
 
+@pytest.mark.parametrize("example", EXAMPLES, ids=os.path.basename)
+def test_two_threads_give_the_same_bits(anguilla, example):
+    one, two = anguilla.run(example), anguilla.run(example, threads=2)
+    for table in ("head", "torque", "fields", "body"):
+        a, b = getattr(one, table), getattr(two, table)
+        assert list(a) == list(b), table
+        for col in a:
+            assert same_bits(a[col], b[col]), "%s.%s" % (table, col)
+    assert one.summary == two.summary
+    with pytest.raises(ValueError):
+        anguilla.run(example, threads=3)
+
+
 def test_discrete_run_equals_cli_files(anguilla, tmp_path):
     spiral = EXAMPLES[3]
     cli_run(spiral, tmp_path, DISCRETE)

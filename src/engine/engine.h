@@ -7,6 +7,7 @@
 #include "arrays.h"
 
 #define AN_MAXSEG 64   /* mesh segments (profile breakpoints) */
+#define AN_NHEAD 13    /* the head state: r_o 3, q_o 4, v_o 3, omega_o 3 */
 #define AN_NCACHE 4    /* body shapes kept, by time (RK4 needs 3) */
 #define AN_PCACHE_BYTES ((size_t)64 << 20) /* at most for the periodic phase slots */
 
@@ -72,6 +73,7 @@ typedef struct an_work {
   int next;
   struct an_shape *pslot; /* periodic regime: one shape per phase (an_model_private.nslot) */
   int npslot;             /* slots allocated (0: no periodic cache) */
+  int pslot_shared;       /* pslot is another data's (an_data_share_slots) */
   double *K, *Kd, *Kdd;   /* npoint x 3: the gait at one time */
   double *tr;             /* 9 x npoint: translation densities (kinematics.c) */
   double *kt;             /* 9 x npoint: K_d, its rates, as arrays of components */
@@ -85,6 +87,11 @@ typedef struct an_work {
   double *tau;            /* npoint x 3: torque density without -t1 x n, eq. 64 */
   double *np, *Cp;        /* npoint x 3: n and C = R M along X (head frame) */
   double h_next;          /* dopri5: the step size proposed for the next step */
+  /* the head acceleration of eq. 61 (F_o) at one head state, key = t, r_o,
+   * q_o, v_o, omega_o to the bit: the fields' solve is the next RK4 step's
+   * first stage (an_acc_cached) */
+  double acc_key[1 + AN_NHEAD], acc[6];
+  int acc_ok;
   void *gws;              /* table gait: its B-spline workspace (gaittable.c) */
 } an_work;
 
@@ -179,6 +186,16 @@ void an_gait_point(const an_model *m, an_work *wk, int p, double t, double K[3],
 void an_strain_eval(const an_model *m, an_work *wk, double t, double *G);
 void an_strain_point(const an_model *m, an_work *wk, int p, double t, double G[3], double Gd[3],
                      double Gdd[3]);
+/* forward.c: the head state y = [r_o, q_o, v_o, omega_o] of d; R_o and the
+ * head velocities of a state (q_o normalised first, as in every stage); the
+ * acceleration cache */
+void an_head_pack(const an_data *d, double y[AN_NHEAD]);
+void an_head_frame(const an_model *m, const double y[AN_NHEAD], double R[9], an_headvel *hv);
+const double *an_acc_cached(const an_work *wk, double t, const double y[AN_NHEAD]);
+void an_acc_store(an_work *wk, double t, const double y[AN_NHEAD], const double acc[6]);
+/* model.c: reader's periodic shapes from writer's slots, which writer fills
+ * before reader reads them (the two-thread loop) */
+void an_data_share_slots(an_data *reader, an_data *writer);
 /* kinematics.c */
 /* an_fields without the orientations d->q, then those alone (forward.c). */
 an_status an_fields_except_orientation(const an_model *m, an_data *d);

@@ -6,27 +6,81 @@
 
 #include "engine.h"
 
-/* Shape, R_o and head velocities (F_o) at the current state. */
-static const struct an_shape *current(const an_model *m, an_data *d, double R[9],
-                                      an_headvel *hv) {
+/* The head state y = [r_o, q_o, v_o, omega_o] of d. */
+void an_head_pack(const an_data *d, double y[AN_NHEAD]) {
+  memcpy(y, d->r_o, 3 * sizeof(double));
+  memcpy(y + 3, d->q_o, 4 * sizeof(double));
+  memcpy(y + 7, d->v_o, 3 * sizeof(double));
+  memcpy(y + 10, d->w_o, 3 * sizeof(double));
+}
+
+/* R_o and the head velocities (F_o) of head state y, its quaternion
+ * normalised first (a stage's state is not unit; a step's end is, to within
+ * a rounding, and goes through the same arithmetic). */
+void an_head_frame(const an_model *m, const double y[AN_NHEAD], double R[9], an_headvel *hv) {
+  double q[4] = {y[3], y[4], y[5], y[6]};
+  an_quat_normalize(q);
+  an_quat2mat(q, R);
+  an_headvel_of(m, R, y + 7, y + 10, hv);
+}
+
+/* The cached head acceleration (F_o) at time t and head state y, or NULL. */
+const double *an_acc_cached(const an_work *wk, double t, const double y[AN_NHEAD]) {
+  if (!wk->acc_ok || wk->acc_key[0] != t) return NULL;
+  return memcmp(wk->acc_key + 1, y, AN_NHEAD * sizeof(double)) ? NULL : wk->acc;
+}
+
+/* Keep acc as the head acceleration at (t, y). */
+void an_acc_store(an_work *wk, double t, const double y[AN_NHEAD], const double acc[6]) {
+  wk->acc_key[0] = t;
+  memcpy(wk->acc_key + 1, y, AN_NHEAD * sizeof(double));
+  memcpy(wk->acc, acc, 6 * sizeof(double));
+  wk->acc_ok = 1;
+}
+
+/* Shape, R_o and head velocities (F_o) at the current state (its head state in y). */
+static const struct an_shape *current_y(const an_model *m, an_data *d, double R[9],
+                                        an_headvel *hv, double y[AN_NHEAD]) {
   an_work *wk = d->work;
-  an_quat2mat(d->q_o, R);
-  an_headvel_of(m, R, d->v_o, d->w_o, hv);
+  an_head_pack(d, y);
+  an_head_frame(m, y, R, hv);
   int computed;
   const struct an_shape *s = an_shape_at(m, wk, d->t, &computed);
   d->nshape += computed;
   return s;
 }
 
+/* Shape, R_o and head velocities (F_o) at the current state. */
+static const struct an_shape *current(const an_model *m, an_data *d, double R[9],
+                                      an_headvel *hv) {
+  double y[AN_NHEAD];
+  return current_y(m, d, R, hv, y);
+}
+
+/* The head acceleration acc (F_o, eq. 61) at the current state, from the
+ * cache or solved (and kept); 0 if II is not positive definite. */
+static int head_acc(const an_model *m, an_data *d, const struct an_shape *s,
+                    const an_headvel *hv, const double y[AN_NHEAD], double acc[6]) {
+  an_work *wk = d->work;
+  const double *c = an_acc_cached(wk, d->t, y);
+  if (c) {
+    memcpy(acc, c, 6 * sizeof(double));
+    return 1;
+  }
+  if (!an_head_solve(m, s, hv, wk->out, acc)) return 0;
+  d->nfirst++;
+  an_acc_store(wk, d->t, y, acc);
+  return 1;
+}
+
 /* First space loop and eq. 61 at the current state: d->a_o, d->dw_o. */
 an_status an_head_acceleration(const an_model *m, an_data *d) {
-  double R[9], acc[6];
+  double R[9], acc[6], y[AN_NHEAD];
   an_headvel hv;
-  const struct an_shape *s = current(m, d, R, &hv);
+  const struct an_shape *s = current_y(m, d, R, &hv, y);
   if (m->cfg.tow.on) memset(acc, 0, sizeof acc); /* towed: the head does not accelerate */
-  else if (!an_head_solve(m, s, &hv, d->work->out, acc))
+  else if (!head_acc(m, d, s, &hv, y, acc))
     return d->status = AN_ERR_SINGULAR;
-  d->nfirst++;
   an_mulv(R, acc, d->a_o);
   an_mulv(R, acc + 3, d->dw_o);
   if (!an_finite(d->a_o, 3) || !an_finite(d->dw_o, 3)) return d->status = AN_ERR_NAN;
@@ -90,9 +144,9 @@ an_status an_fields(const an_model *m, an_data *d) {
  * where a row needs them). */
 an_status an_fields_except_orientation(const an_model *m, an_data *d) {
   an_work *wk = d->work;
-  double R[9], acc[6];
+  double R[9], acc[6], y[AN_NHEAD];
   an_headvel hv;
-  const struct an_shape *s = current(m, d, R, &hv);
+  const struct an_shape *s = current_y(m, d, R, &hv, y);
   double tow[6];
   if (m->cfg.tow.on) { /* the head's balance with acc = 0: the tow takes the rest */
     an_head_rhs(m, s, &hv, wk->out, tow);
@@ -102,9 +156,8 @@ an_status an_fields_except_orientation(const an_model *m, an_data *d) {
     }
     an_mulv(R, tow, d->tow);
     an_mulv(R, tow + 3, d->tow + 3);
-  } else if (!an_head_solve(m, s, &hv, wk->out, acc))
+  } else if (!head_acc(m, d, s, &hv, y, acc))
     return d->status = AN_ERR_SINGULAR;
-  d->nfirst++;
   an_mulv(R, acc, d->a_o);
   an_mulv(R, acc + 3, d->dw_o);
   an_torque_loop(m, wk, s, &hv, acc, m->cfg.tow.on ? tow : NULL);

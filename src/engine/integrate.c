@@ -6,15 +6,7 @@
 #include "engine.h"
 #include "ode.h"
 
-#define NY 13 /* r_o 3, q_o 4, v_o 3, omega_o 3 */
-
-/* Pack the head state of d into y. */
-static void pack(const an_data *d, double *y) {
-  memcpy(y, d->r_o, 3 * sizeof(double));
-  memcpy(y + 3, d->q_o, 4 * sizeof(double));
-  memcpy(y + 7, d->v_o, 3 * sizeof(double));
-  memcpy(y + 10, d->w_o, 3 * sizeof(double));
-}
+#define NY AN_NHEAD /* r_o 3, q_o 4, v_o 3, omega_o 3 */
 
 /* Unpack y into the head state of d. */
 static void unpack(const double *y, an_data *d) {
@@ -24,27 +16,26 @@ static void unpack(const double *y, an_data *d) {
   memcpy(d->w_o, y + 10, 3 * sizeof(double));
 }
 
-/* Head velocities in F_o and R_o from a (possibly unnormalised) state y. */
-static void head_frame(const an_model *m, const double *y, double R[9], an_headvel *hv) {
-  double q[4] = {y[3], y[4], y[5], y[6]};
-  an_quat_normalize(q);
-  an_quat2mat(q, R);
-  an_headvel_of(m, R, y + 7, y + 10, hv);
-}
-
 /* dy/dt at (t, y): r_o' = v_o, q_o' = 1/2 (0, omega_o) q_o, v_o' and omega_o'
- * from eq. 61 rotated to the earth frame.  Returns an an_status. */
+ * from eq. 61 rotated to the earth frame (the acceleration from the cache
+ * when the fields solved it at this very state: a step's first stage).
+ * Returns an an_status. */
 static an_status deriv(const an_model *m, an_data *d, double t, const double *y, double *dy) {
   an_work *wk = d->work;
   double R[9];
   an_headvel hv;
-  head_frame(m, y, R, &hv);
-  int computed;
-  const struct an_shape *s = an_shape_at(m, wk, t, &computed);
-  d->nshape += computed;
+  an_head_frame(m, y, R, &hv);
   double acc[6];
-  if (!an_head_solve(m, s, &hv, wk->out, acc)) return AN_ERR_SINGULAR;
-  d->nfirst++;
+  const double *c = an_acc_cached(wk, t, y);
+  if (c) {
+    memcpy(acc, c, sizeof acc);
+  } else {
+    int computed;
+    const struct an_shape *s = an_shape_at(m, wk, t, &computed);
+    d->nshape += computed;
+    if (!an_head_solve(m, s, &hv, wk->out, acc)) return AN_ERR_SINGULAR;
+    d->nfirst++;
+  }
   memcpy(dy, y + 7, 3 * sizeof(double));
   double wq[4] = {0, y[10], y[11], y[12]}, qd[4];
   an_quat_mul(wq, y + 3, qd);
@@ -72,7 +63,7 @@ static an_status rk4_step(const an_model *m, an_data *d, double te) {
   double y[NY], k1[NY], k2[NY], k3[NY], k4[NY], yt[NY];
   double t = d->t, h = te - t, tm = t + 0.5 * h;
   an_status st;
-  pack(d, y);
+  an_head_pack(d, y);
   if ((st = deriv(m, d, t, y, k1))) return st;
   for (int i = 0; i < NY; i++) yt[i] = y[i] + 0.5 * h * k1[i];
   if ((st = deriv(m, d, tm, yt, k2))) return st;
@@ -112,7 +103,7 @@ static an_status dopri_step(const an_model *m, an_data *d, double t_stop) {
               .nbreak = m->priv->nbreak, .k = scratch, .yt = scratch + 7 * NY,
               .yn = scratch + 8 * NY};
   double t = d->t;
-  pack(d, y);
+  an_head_pack(d, y);
   an_status st = an_ode_dopri5(&o, &t, y, t_stop, m->cfg.numerics.dt);
   if (st) return st;
   an_quat_normalize(y + 3);

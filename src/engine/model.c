@@ -123,7 +123,7 @@ void an_data_free(an_data *d) {
   an_work *wk = d->work;
   if (wk) {
     an_gait_table_ws_free(wk->gws);
-    if (wk->pslot) {
+    if (wk->pslot && !wk->pslot_shared) {
       free(wk->pslot[0].S);
       free(wk->pslot);
     }
@@ -131,6 +131,20 @@ void an_data_free(an_data *d) {
   }
   free(wk);
   free(d);
+}
+
+/* reader takes its periodic shapes from writer's phase slots, its own
+ * released (the two-thread loop, src/run/pipeline.c: the trajectory's
+ * thread writes a slot before the thread of the fields ever reads it). */
+void an_data_share_slots(an_data *reader, an_data *writer) {
+  an_work *r = reader->work, *w = writer->work;
+  if (r->pslot && !r->pslot_shared) {
+    free(r->pslot[0].S);
+    free(r->pslot);
+  }
+  r->pslot = w->pslot;
+  r->npslot = w->npslot;
+  r->pslot_shared = w->pslot != NULL;
 }
 
 /* 1 when every array of the model lies in its block, in the list's order. */

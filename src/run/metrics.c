@@ -532,11 +532,10 @@ void an_metrics_print(const an_metrics_result *r, FILE *f) {
 /* 1/2 int (rho A |r-dot|^2 + omega . rho I omega) dX over all points, with the
  * model's quadrature weights, at the current state. */
 double an_kinetic_energy(const an_model *m, an_data *d) {
-  double R[9];
+  double R[9], y[AN_NHEAD];
   an_headvel hv;
-  an_quat2mat(d->q_o, R);
-  an_mulvT(R, d->v_o, hv.v);
-  an_mulvT(R, d->w_o, hv.w);
+  an_head_pack(d, y);
+  an_head_frame(m, y, R, &hv); /* as the fields see the state */
   int computed;
   const struct an_shape *s = an_shape_at(m, d->work, d->t, &computed);
   d->nshape += computed;

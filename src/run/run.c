@@ -14,6 +14,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "pipeline.h"
 #include "system.h"
 
 #define RESIDUAL_WARN 1e-3 /* a tail residual above it: the fields are not converged */
@@ -101,6 +102,7 @@ static void schedule_pop(schedule *s, double te) {
 /* The loop's state. */
 typedef struct {
   an_system *sys;
+  an_pipe *pipe;        /* the trajectory on its own thread (NULL: this one) */
   an_sink *sink;
   const an_run_options *opt;
   const an_config *c;
@@ -194,18 +196,36 @@ static int after_step(loop *L) {
   return 0;
 }
 
+/* Whether the run stops before step k: the stop flag (with two threads, as
+ * the trajectory's thread saw it before that step). */
+static int stop_requested(loop *L) {
+  if (L->pipe) return an_pipe_wait(L->pipe) == PIPE_STOPPED;
+  return L->opt && L->opt->stop && *L->opt->stop;
+}
+
+/* The main instance to grid time tg: stepped here, or taken from the
+ * trajectory's thread. */
+static an_status advance_main(loop *L, double tg) {
+  an_system *s = L->sys;
+  if (L->pipe) return an_pipe_take(L->pipe);
+  an_status st = s->ops->step(s, SYS_MAIN, tg);
+  while (!st && !s->adaptive && s->t[SYS_MAIN] < tg) st = s->ops->step(s, SYS_MAIN, tg);
+  return st;
+}
+
 /* Time loop from t = 0 to t_end, or until a failure or the stop flag. */
 static void time_loop(loop *L) {
   an_system *s = L->sys;
   const an_config *c = L->c;
   double T = c->numerics.t_end, dt = c->numerics.dt;
+  if (L->pipe) an_pipe_take(L->pipe); /* the initial state, as the trajectory's thread has it */
   if (after_step(L) || emit_due(L, SYS_MAIN, s->t[SYS_MAIN])) return;
   for (long long k = 1; s->t[SYS_MAIN] < T; k++) {
-    if (L->opt && L->opt->stop && *L->opt->stop) {
+    if (stop_requested(L)) {
+      int sig = L->opt && L->opt->stop ? *L->opt->stop : 0;
       L->outcome = AN_RUN_INTERRUPTED;
       snprintf(L->status, sizeof L->status, "interrupted by %s at t = %.9g s",
-               *L->opt->stop == SIGINT ? "SIGINT" : *L->opt->stop == SIGTERM ? "SIGTERM"
-                                                                         : "a stop request",
+               sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a stop request",
                s->t[SYS_MAIN]);
       return;
     }
@@ -216,12 +236,10 @@ static void time_loop(loop *L) {
       side = frame_time(&L->sch) < tg - L->sch.tol;
       if (side && s->ops->to_side(s)) { fail(L, AN_RUN_FAILED, "out of memory", s->t[SYS_MAIN]); return; }
     } else {
-      tg = (double)k * dt;
-      if (tg > T - 1e-9 * dt) tg = T;
+      tg = sys_grid_time(k, dt, T);
       if (emit_between(L, tg, 1)) return;
     }
-    an_status st = s->ops->step(s, SYS_MAIN, tg);
-    while (!st && !s->adaptive && s->t[SYS_MAIN] < tg) st = s->ops->step(s, SYS_MAIN, tg);
+    an_status st = advance_main(L, tg);
     if (st) { fail(L, AN_RUN_FAILED, an_status_text(st), s->t[SYS_MAIN]); return; }
     if (side && emit_between(L, s->t[SYS_MAIN], 0)) return;
     if (after_step(L) || emit_due(L, SYS_MAIN, s->t[SYS_MAIN])) return;
@@ -276,11 +294,16 @@ int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
   L.check_every = L.c->gait.period > 0 ? L.c->gait.period / CHECKS_PER_PERIOD : 0;
   an_run_layout lay;
   L.sys->ops->layout(L.sys, &lay);
+  /* two threads: the trajectory starts now, while the sink gets ready */
+  if (opt && opt->threads >= 2 && an_pipe_possible(L.sys, L.c))
+    L.pipe = an_pipe_start(L.sys, opt->stop); /* NULL: on this thread */
   if (sink && (sink->begin(sink, &lay, L.c, err, errlen) ||
                L.sys->ops->body(L.sys, sink, err, errlen)))
     goto out;
   double w0 = wall_now();
   time_loop(&L);
+  an_pipe_end(L.pipe);
+  L.pipe = NULL;
   summarise(&L, sum, wall_now() - w0);
   rc = sum->outcome == AN_RUN_OK ? 0 : 1;
   if (sink && sink->end(sink, sum, err, errlen)) {
@@ -291,6 +314,7 @@ int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
     rc = 1;
   }
 out:
+  an_pipe_end(L.pipe);
   an_warnings_free(&L.warn);
   an_metrics_free(L.metrics);
   free(L.sch.snap);

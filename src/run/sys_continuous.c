@@ -32,7 +32,7 @@ static const char *const FRAMES_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "q
 typedef struct {
   an_system s;
   an_model *m;
-  an_data *d[2];
+  an_data *d[3]; /* SYS_MAIN, SYS_SIDE, SYS_AHEAD */
 } continuous;
 
 
@@ -95,6 +95,41 @@ static an_status fields(an_system *s, int i) {
   return AN_OK;
 }
 
+/* Instance i's state into x: t, r_o, q_o, v_o, omega_o, the step count, the
+ * last step size (what an_step changes; the fields follow from them), and
+ * the head acceleration there (eq. 61, solved here unless cached; the next
+ * step's first stage takes it from the cache). */
+static void save(an_system *s, int i, double *x) {
+  const an_model *m = ((continuous *)s)->m;
+  an_data *d = ((continuous *)s)->d[i];
+  an_work *wk = d->work;
+  x[0] = d->t;
+  an_head_pack(d, x + 1);
+  x[14] = d->nstep;
+  x[15] = d->dt_last;
+  const double *acc = NULL;
+  if (!m->cfg.tow.on && (acc = an_acc_cached(wk, d->t, x + 1)) == NULL &&
+      an_head_acceleration(m, d) == AN_OK)
+    acc = an_acc_cached(wk, d->t, x + 1);
+  x[16] = acc != NULL;
+  if (acc) memcpy(x + 17, acc, 6 * sizeof(double));
+}
+
+/* x (from save) into instance i. */
+static void load(an_system *s, int i, const double *x) {
+  an_data *d = ((continuous *)s)->d[i];
+  d->t = x[0];
+  memcpy(d->r_o, x + 1, sizeof d->r_o);
+  memcpy(d->q_o, x + 4, sizeof d->q_o);
+  memcpy(d->v_o, x + 8, sizeof d->v_o);
+  memcpy(d->w_o, x + 11, sizeof d->w_o);
+  d->nstep = (int)x[14];
+  d->dt_last = x[15];
+  if (x[16] != 0) an_acc_store(d->work, d->t, x + 1, x + 17);
+  s->t[i] = d->t;
+  if (i == SYS_MAIN) s->nstep = d->nstep;
+}
+
 /* The main instance's head state into the side one. */
 static int to_side(an_system *s) {
   continuous *c = (continuous *)s;
@@ -106,6 +141,20 @@ static int to_side(an_system *s) {
   memcpy(b->v_o, a->v_o, sizeof a->v_o);
   memcpy(b->w_o, a->w_o, sizeof a->w_o);
   s->t[SYS_SIDE] = a->t;
+  return 0;
+}
+
+/* Instance SYS_AHEAD (the two-thread loop's trajectory) as a copy of the main one. */
+static int ahead(an_system *s) {
+  continuous *c = (continuous *)s;
+  if (!c->d[SYS_AHEAD]) {
+    if (!(c->d[SYS_AHEAD] = an_data_create(c->m))) return -1;
+    /* the fields at grid times read the shapes the trajectory computed */
+    an_data_share_slots(c->d[SYS_MAIN], c->d[SYS_AHEAD]);
+  }
+  double x[SYS_STATE_MAX];
+  save(s, SYS_MAIN, x);
+  load(s, SYS_AHEAD, x);
   return 0;
 }
 
@@ -232,13 +281,14 @@ static void destroy(an_system *s) {
   continuous *c = (continuous *)s;
   an_data_free(c->d[0]);
   an_data_free(c->d[1]);
+  an_data_free(c->d[2]);
   an_model_free(c->m);
   free(s->row);
   free(c);
 }
 
-static const an_system_ops OPS = {layout, body, step, fields, to_side, emit,
-                                  metrics, check, summary, destroy};
+static const an_system_ops OPS = {layout,  body,  step,    fields, to_side, emit, metrics,
+                                  check,   summary, destroy, ahead, save,    load};
 
 /* The continuous system of cfg. */
 an_system *an_system_continuous(const an_config *cfg, char *err, size_t n) {

@@ -8,7 +8,8 @@
 
 #include "anguilla.h"
 
-enum { SYS_MAIN = 0, SYS_SIDE = 1 };
+enum { SYS_MAIN = 0, SYS_SIDE = 1, SYS_AHEAD = 2 };
+#define SYS_STATE_MAX 32 /* doubles of a saved state (save, load) */
 struct an_warnings;
 
 typedef struct an_system an_system;
@@ -35,18 +36,32 @@ typedef struct {
   /* the summary's fields of the main instance */
   void (*summary)(const an_system *s, an_run_summary *sum);
   void (*destroy)(an_system *s);
+  /* for the two-thread loop (pipeline.c), NULL where the system has none:
+   * make instance SYS_AHEAD a copy of the main one (-1: out of memory); the
+   * state of instance i (its time, the integrated state, the step count,
+   * what the fields would solve for first: the head acceleration) into x
+   * (at most SYS_STATE_MAX doubles); and x back into instance i */
+  int (*ahead)(an_system *s);
+  void (*save)(an_system *s, int i, double *x);
+  void (*load)(an_system *s, int i, const double *x);
 } an_system_ops;
 
 /* The state shared by both kinds. */
 struct an_system {
   const an_system_ops *ops;
   const an_config *cfg; /* the resolved configuration (the model's copy) */
-  double t[2];          /* time of each instance */
+  double t[3];          /* time of each instance */
   int nstep;            /* steps of the main instance */
   double closure[2];    /* main instance: |n(L)|/max|n|, |M(L)|/max|M| (NAN: none) */
   double *row;          /* scratch for the rows */
   int adaptive;         /* dopri5: steps land on the output times themselves */
 };
+
+/* End of grid step k of the fixed-step loop: k dt, the last one clipped to T. */
+static inline double sys_grid_time(long long k, double dt, double T) {
+  double tg = (double)k * dt;
+  return tg > T - 1e-9 * dt ? T : tg;
+}
 
 /* A system for configuration cfg, or NULL with a message (bad input). */
 an_system *an_system_continuous(const an_config *cfg, char *err, size_t n);

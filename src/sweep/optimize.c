@@ -272,7 +272,7 @@ static double evaluate(const double *u, void *user, double *cons) {
     snprintf(status, sizeof status, "invalid: %s", err);
     row = sweep_row_at(s, st->k, st->v, status, NULL);
   } else {
-    an_run_options opt = {st->stop, NULL, NULL};
+    an_run_options opt = {.stop = st->stop};
     int rc = an_run(&cfg, NULL, &opt, &sum, err, sizeof err);
     an_config_free(&cfg);
     if (rc == 2) {

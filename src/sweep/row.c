@@ -245,7 +245,7 @@ int an_sweep_do(const an_sweep *s, int i, const char *outdir, volatile sig_atomi
       return 0;
     }
   }
-  an_run_options opt = {stop, NULL, NULL};
+  an_run_options opt = {.stop = stop}; /* one thread: the sweep fills the others */
   an_run_summary sum;
   int rc = an_run(&cfg, sink, &opt, &sum, err, sizeof err);
   an_sink_free(sink);

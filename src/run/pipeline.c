@@ -1,0 +1,178 @@
+/* The two-thread run loop (pipeline.h): the trajectory's thread steps
+ * instance SYS_AHEAD on the grid and puts each state into a ring of RING
+ * entries; the loop's thread takes them in order into the main instance.
+ * One writer and one reader per index, C11 atomics; a side that must wait
+ * spins for up to SPIN_NS (the other side's step is about 20 us), then
+ * sleeps on a condition variable that the other side signals only when
+ * someone sleeps. */
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "pipeline.h"
+
+#define RING 64          /* grid states in flight at most */
+#define SPIN_NS 200000LL /* spin this long before sleeping */
+
+typedef struct {
+  an_pipe_kind kind;
+  an_status st;
+  double x[SYS_STATE_MAX];
+} entry;
+
+struct an_pipe {
+  an_system *sys;
+  volatile sig_atomic_t *stop;
+  pthread_t thread;
+  _Atomic long long head; /* entries put (the trajectory's thread writes it) */
+  _Atomic long long tail; /* entries taken (the loop's thread writes it) */
+  _Atomic int quit;       /* the loop is done: the trajectory stops */
+  _Atomic int sleepers;   /* threads waiting on cv */
+  pthread_mutex_t mu;
+  pthread_cond_t cv;
+  entry ring[RING];
+};
+
+/* Nanoseconds on a monotonic clock. */
+static long long now_ns(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (long long)ts.tv_sec * 1000000000LL + ts.tv_nsec;
+}
+
+/* A pause in a spin loop. */
+static inline void relax(void) {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+/* Whether the trajectory's thread may put an entry (room in the ring, or quit). */
+static int can_put(an_pipe *p) {
+  return atomic_load(&p->quit) || atomic_load(&p->head) - atomic_load(&p->tail) < RING;
+}
+
+/* Whether the loop's thread may take an entry. */
+static int can_take(an_pipe *p) { return atomic_load(&p->head) > atomic_load(&p->tail); }
+
+/* Wait until ready(p): spin, then sleep on cv. */
+static void wait_until(an_pipe *p, int (*ready)(an_pipe *)) {
+  if (ready(p)) return;
+  long long t0 = now_ns();
+  for (int i = 0; !ready(p); i++) {
+    relax();
+    if ((i & 255) == 255 && now_ns() - t0 > SPIN_NS) break;
+  }
+  if (ready(p)) return;
+  pthread_mutex_lock(&p->mu);
+  atomic_fetch_add(&p->sleepers, 1);
+  while (!ready(p)) pthread_cond_wait(&p->cv, &p->mu);
+  atomic_fetch_sub(&p->sleepers, 1);
+  pthread_mutex_unlock(&p->mu);
+}
+
+/* Wake the other side if it sleeps (after an atomic store it waits for). */
+static void wake(an_pipe *p) {
+  if (!atomic_load(&p->sleepers)) return;
+  pthread_mutex_lock(&p->mu);
+  pthread_cond_broadcast(&p->cv);
+  pthread_mutex_unlock(&p->mu);
+}
+
+/* Put e into the ring; -1 when the loop has quit. */
+static int put(an_pipe *p, const entry *e) {
+  wait_until(p, can_put);
+  if (atomic_load(&p->quit)) return -1;
+  long long h = atomic_load(&p->head);
+  p->ring[h % RING] = *e;
+  atomic_store(&p->head, h + 1);
+  wake(p);
+  return 0;
+}
+
+/* The trajectory's thread: the main loop's grid (sys_grid_time), step by
+ * step on instance SYS_AHEAD, each state into the ring, until t_end, a
+ * failed step, the stop flag or the loop's quit. */
+static void *trajectory(void *arg) {
+  an_pipe *p = arg;
+  an_system *s = p->sys;
+  double T = s->cfg->numerics.t_end, dt = s->cfg->numerics.dt;
+  entry e0 = {PIPE_STATE, AN_OK, {0}}; /* the initial state first: its shape computed here */
+  s->ops->save(s, SYS_AHEAD, e0.x);
+  if (put(p, &e0)) return NULL;
+  for (long long k = 1; s->t[SYS_AHEAD] < T && !atomic_load(&p->quit); k++) {
+    entry e = {PIPE_STATE, AN_OK, {0}};
+    if (p->stop && *p->stop) {
+      e.kind = PIPE_STOPPED;
+      put(p, &e);
+      break;
+    }
+    double tg = sys_grid_time(k, dt, T);
+    an_status st = s->ops->step(s, SYS_AHEAD, tg);
+    while (!st && s->t[SYS_AHEAD] < tg) st = s->ops->step(s, SYS_AHEAD, tg);
+    s->ops->save(s, SYS_AHEAD, e.x);
+    e.kind = st ? PIPE_FAILED : PIPE_STATE;
+    e.st = st;
+    if (put(p, &e) || st) break;
+  }
+  return NULL;
+}
+
+/* A fixed-step continuous run without a user gait callback. */
+int an_pipe_possible(const an_system *s, const an_config *c) {
+  return s->ops->ahead && !s->adaptive && c->gait.type != AN_GAIT_USER && c->numerics.dt > 0;
+}
+
+/* Start the trajectory's thread from the main instance's state. */
+an_pipe *an_pipe_start(an_system *s, volatile sig_atomic_t *stop) {
+  an_pipe *p = calloc(1, sizeof *p);
+  if (!p) return NULL;
+  p->sys = s;
+  p->stop = stop;
+  if (s->ops->ahead(s) || pthread_mutex_init(&p->mu, NULL)) {
+    free(p);
+    return NULL;
+  }
+  if (pthread_cond_init(&p->cv, NULL)) {
+    pthread_mutex_destroy(&p->mu);
+    free(p);
+    return NULL;
+  }
+  if (pthread_create(&p->thread, NULL, trajectory, p)) {
+    pthread_cond_destroy(&p->cv);
+    pthread_mutex_destroy(&p->mu);
+    free(p);
+    return NULL;
+  }
+  return p;
+}
+
+/* Wait for the next entry; its kind (the entry stays in the ring). */
+an_pipe_kind an_pipe_wait(an_pipe *p) {
+  wait_until(p, can_take);
+  return p->ring[atomic_load(&p->tail) % RING].kind;
+}
+
+/* The next entry's state into the main instance, taken from the ring; its status. */
+an_status an_pipe_take(an_pipe *p) {
+  wait_until(p, can_take);
+  long long t = atomic_load(&p->tail);
+  const entry *e = &p->ring[t % RING];
+  an_status st = e->st;
+  p->sys->ops->load(p->sys, SYS_MAIN, e->x);
+  atomic_store(&p->tail, t + 1);
+  wake(p);
+  return st;
+}
+
+/* Stop the trajectory's thread, join it, release p. */
+void an_pipe_end(an_pipe *p) {
+  if (!p) return;
+  atomic_store(&p->quit, 1);
+  wake(p);
+  pthread_join(p->thread, NULL);
+  pthread_cond_destroy(&p->cv);
+  pthread_mutex_destroy(&p->mu);
+  free(p);
+}
