@@ -56,7 +56,8 @@ static const char *RUN_HELP =
     "  --threads 1|2      2: the trajectory on a second thread while this one\n"
     "                     computes the fields and writes the files (same results\n"
     "                     to the bit; a fixed-step continuous run without a user\n"
-    "                     gait); default 2 where two processors are free, else 1\n\n"
+    "                     gait); default 2 where this process may run on two\n"
+    "                     processors or more, else 1\n\n"
     "files written in OUTDIR: head.csv, fields.csv, torque.csv, body.csv,\n"
     "config.yaml (the resolved configuration), summary.json; with output.format:\n"
     "hdf5 one run.h5 instead.\n";

@@ -74,6 +74,16 @@ static void test_bad_unknown_option(void **state) {
   check_bad(*state, argv, 2, &w);
 }
 
+/* Bad input: --threads other than 1 or 2, a one-line message naming the value. */
+static void test_bad_threads(void **state) {
+  const char *argv[] = {"examples/spiral.yaml", "--threads", "3"};
+  where w = {NULL, 0, 0, NULL, "--threads takes 1 or 2, got '3'"};
+  check_bad(*state, argv, 3, &w);
+  const char *argv2[] = {"examples/spiral.yaml", "--threads"};
+  where w2 = {NULL, 0, 0, NULL, "--threads takes 1 or 2, got '"}; /* its value missing */
+  check_bad(*state, argv2, 2, &w2);
+}
+
 /* Bad input: no configuration argument, a one-line message. */
 static void test_bad_no_config(void **state) {
   where w = {NULL, 0, 0, NULL, NULL};
@@ -153,6 +163,7 @@ int main(void) {
       T(test_bad_set_unknown_key),
       T(test_bad_set_no_equals),
       T(test_bad_unknown_option),
+      T(test_bad_threads),
       T(test_bad_no_config),
       T(test_bad_two_configs),
       T(test_numerical_failure_blowup),
