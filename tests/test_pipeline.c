@@ -140,12 +140,6 @@ static void test_failures(void **state) {
   an_config_free(&c);
 }
 
-/* The progress callback raises the stop flag at t >= 0.5. */
-static void stop_at_half(void *user, double t, double t_end) {
-  (void)t_end;
-  if (t >= 0.5) *(volatile sig_atomic_t *)user = SIGINT;
-}
-
 /* A stop raised during a two-thread run: interrupted at the last step the
  * trajectory's thread had made (at most 64 past 0.5 s), every row up to it
  * that of the whole run. */
@@ -153,7 +147,7 @@ static void test_stop(void **state) {
   (void)state;
   an_config c = example("propulsion", 3, 0, NULL);
   volatile sig_atomic_t stop = 0;
-  an_run_options opt = {.stop = &stop, .progress = stop_at_half, .progress_user = (void *)&stop};
+  an_run_options opt = {.stop = &stop, .progress = tu_stop_at_half, .progress_user = (void *)&stop};
   an_run_summary sw, s2;
   int rw, r2;
   an_sink *kw = run_on(&c, 1, NULL, &sw, &rw), *k2 = run_on(&c, 2, &opt, &s2, &r2);

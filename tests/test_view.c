@@ -252,19 +252,13 @@ static void test_frames_file(void **state) {
   an_config_free(&c);
 }
 
-/* Progress callback: raise the stop flag once t reaches 0.5 s. */
-static void stop_at_half(void *user, double t, double t_end) {
-  (void)t_end;
-  if (t >= 0.5) *(volatile sig_atomic_t *)user = SIGINT;
-}
-
 /* A run stopped at 0.5 s of 2: its frames go up to the last step, whole,
  * in frames.bin; `anguilla view` makes its page. */
 static void test_interrupted(void **state) {
   fx *f = *state;
   an_config c = frames_run(AN_GAIT_PROPULSION, 2, -1, 25);
   volatile sig_atomic_t stop = 0;
-  an_run_options opt = {.stop = &stop, .progress = stop_at_half, .progress_user = (void *)&stop};
+  an_run_options opt = {.stop = &stop, .progress = tu_stop_at_half, .progress_user = (void *)&stop};
   char err[512], dir[PATH_LEN], p[PATH_LEN];
   in_dir(f, "run", dir);
   an_sink *fs = an_sink_files(dir, err, sizeof err);

@@ -141,4 +141,11 @@ static inline double tu_mean_head(const an_config *cfg, const char *col, double 
   return s / n;
 }
 
+/* Progress callback (an_run_options.progress): raise the stop flag at user
+ * (a volatile sig_atomic_t) once t reaches 0.5 s. */
+static inline void tu_stop_at_half(void *user, double t, double t_end) {
+  (void)t_end;
+  if (t >= 0.5) *(volatile sig_atomic_t *)user = SIGINT;
+}
+
 #endif

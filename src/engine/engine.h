@@ -186,10 +186,11 @@ void an_gait_point(const an_model *m, an_work *wk, int p, double t, double K[3],
 void an_strain_eval(const an_model *m, an_work *wk, double t, double *G);
 void an_strain_point(const an_model *m, an_work *wk, int p, double t, double G[3], double Gd[3],
                      double Gdd[3]);
-/* forward.c: the head state y = [r_o, q_o, v_o, omega_o] of d; R_o and the
+/* forward.c: the head state y = [r_o, q_o, v_o, omega_o] of d and back; R_o and the
  * head velocities of a state (q_o normalised first, as in every stage); the
  * acceleration cache */
 void an_head_pack(const an_data *d, double y[AN_NHEAD]);
+void an_head_unpack(const double y[AN_NHEAD], an_data *d);
 void an_head_frame(const an_model *m, const double y[AN_NHEAD], double R[9], an_headvel *hv);
 const double *an_acc_cached(const an_work *wk, double t, const double y[AN_NHEAD]);
 void an_acc_store(an_work *wk, double t, const double y[AN_NHEAD], const double acc[6]);

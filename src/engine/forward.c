@@ -14,6 +14,14 @@ void an_head_pack(const an_data *d, double y[AN_NHEAD]) {
   memcpy(y + 10, d->w_o, 3 * sizeof(double));
 }
 
+/* Head state y into d (an_head_pack's inverse). */
+void an_head_unpack(const double y[AN_NHEAD], an_data *d) {
+  memcpy(d->r_o, y, 3 * sizeof(double));
+  memcpy(d->q_o, y + 3, 4 * sizeof(double));
+  memcpy(d->v_o, y + 7, 3 * sizeof(double));
+  memcpy(d->w_o, y + 10, 3 * sizeof(double));
+}
+
 /* R_o and the head velocities (F_o) of head state y, its quaternion
  * normalised first (a stage's state is not unit; a step's end is, to within
  * a rounding, and goes through the same arithmetic). */

@@ -8,14 +8,6 @@
 
 #define NY AN_NHEAD /* r_o 3, q_o 4, v_o 3, omega_o 3 */
 
-/* Unpack y into the head state of d. */
-static void unpack(const double *y, an_data *d) {
-  memcpy(d->r_o, y, 3 * sizeof(double));
-  memcpy(d->q_o, y + 3, 4 * sizeof(double));
-  memcpy(d->v_o, y + 7, 3 * sizeof(double));
-  memcpy(d->w_o, y + 10, 3 * sizeof(double));
-}
-
 /* dy/dt at (t, y): r_o' = v_o, q_o' = 1/2 (0, omega_o) q_o, v_o' and omega_o'
  * from eq. 61 rotated to the earth frame (the acceleration from the cache
  * when the fields solved it at this very state: a step's first stage).
@@ -74,7 +66,7 @@ static an_status rk4_step(const an_model *m, an_data *d, double te) {
   for (int i = 0; i < NY; i++) y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
   an_quat_normalize(y + 3);
   if (!an_finite(y, NY)) return AN_ERR_NAN;
-  unpack(y, d);
+  an_head_unpack(y, d);
   d->t = te;
   d->dt_last = h;
   return AN_OK;
@@ -109,7 +101,7 @@ static an_status dopri_step(const an_model *m, an_data *d, double t_stop) {
   an_quat_normalize(y + 3);
   if (!an_finite(y, NY)) return AN_ERR_NAN;
   d->dt_last = t - d->t;
-  unpack(y, d);
+  an_head_unpack(y, d);
   d->t = t;
   wk->h_next = o.h_next;
   return AN_OK;

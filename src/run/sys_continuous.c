@@ -119,10 +119,7 @@ static void save(an_system *s, int i, double *x) {
 static void load(an_system *s, int i, const double *x) {
   an_data *d = ((continuous *)s)->d[i];
   d->t = x[0];
-  memcpy(d->r_o, x + 1, sizeof d->r_o);
-  memcpy(d->q_o, x + 4, sizeof d->q_o);
-  memcpy(d->v_o, x + 8, sizeof d->v_o);
-  memcpy(d->w_o, x + 11, sizeof d->w_o);
+  an_head_unpack(x + 1, d);
   d->nstep = (int)x[14];
   d->dt_last = x[15];
   if (x[16] != 0) an_acc_store(d->work, d->t, x + 1, x + 17);
@@ -135,11 +132,10 @@ static int to_side(an_system *s) {
   continuous *c = (continuous *)s;
   if (!c->d[SYS_SIDE] && !(c->d[SYS_SIDE] = an_data_create(c->m))) return -1;
   an_data *a = c->d[SYS_MAIN], *b = c->d[SYS_SIDE];
+  double y[AN_NHEAD];
   b->t = a->t;
-  memcpy(b->r_o, a->r_o, sizeof a->r_o);
-  memcpy(b->q_o, a->q_o, sizeof a->q_o);
-  memcpy(b->v_o, a->v_o, sizeof a->v_o);
-  memcpy(b->w_o, a->w_o, sizeof a->w_o);
+  an_head_pack(a, y);
+  an_head_unpack(y, b);
   s->t[SYS_SIDE] = a->t;
   return 0;
 }
