@@ -12,6 +12,7 @@
 #include "coefficients.h"
 #include "plot.h"
 #include "signals.h"
+#include "memory.h"
 #include "sweep.h"
 #include "view.h"
 
@@ -155,6 +156,10 @@ static void print_report(const char *cfg_path, const char *outdir, const an_run_
   an_metrics_print(&s->metrics, stdout);
 }
 
+/* The heap a run starts with on 2 MB pages: what the spiral example's
+ * allocations, libhdf5's included, add up to (app/memory.c). */
+#define RUN_HEAP_BYTES ((size_t)4 << 20)
+
 /* `anguilla run`. */
 static int cmd_run(int argc, char **argv) {
   const char *cfg_path = NULL, *outdir = "out";
@@ -277,7 +282,10 @@ int main(int argc, char **argv) {
     printf("anguilla %s\n", AN_VERSION);
     return 0;
   }
-  if (!strcmp(argv[1], "run")) return cmd_run(argc - 2, argv + 2);
+  if (!strcmp(argv[1], "run")) {
+    app_heap_reserve(RUN_HEAP_BYTES);
+    return cmd_run(argc - 2, argv + 2);
+  }
   if (!strcmp(argv[1], "plot")) return plot_command(argc - 2, argv + 2);
   if (!strcmp(argv[1], "view")) return view_command(argc - 2, argv + 2);
   if (!strcmp(argv[1], "coefficients")) return coefficients_command(argc - 2, argv + 2);

@@ -195,6 +195,98 @@ static void test_chain_dopri5(void **state) {
   an_config_free(&c);
 }
 
+/* A sink that counts the rows of each table against the layout's rows. */
+typedef struct {
+  an_sink base;
+  long long expect[AN_NTAB], got[AN_NTAB];
+  int ncol[AN_NTAB];
+} counting_sink;
+
+/* Keep what the layout expects. */
+static int count_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
+                       size_t n) {
+  (void)cfg, (void)err, (void)n;
+  counting_sink *o = (counting_sink *)s;
+  for (int k = 0; k < AN_NTAB; k++) {
+    o->expect[k] = lay->rows[k];
+    o->ncol[k] = lay->ncol[k];
+  }
+  return 0;
+}
+
+/* Count the rows. */
+static int count_rows(an_sink *s, an_table k, int nrow, const double *v, char *err, size_t n) {
+  (void)v, (void)err, (void)n;
+  ((counting_sink *)s)->got[k] += nrow;
+  return 0;
+}
+
+/* Nothing to end. */
+static int count_end(an_sink *s, const an_run_summary *sum, char *err, size_t n) {
+  (void)s, (void)sum, (void)err, (void)n;
+  return 0;
+}
+
+/* Run cfg (on threads threads, with stop) into a counting sink: every table
+ * gets the rows the layout said, all of them when the run ends at t_end,
+ * at most that many when it stops early. */
+static void rows_as_expected(const an_config *cfg, int threads, volatile sig_atomic_t *stop,
+                             const char *what) {
+  counting_sink o = {{count_begin, count_rows, count_end, NULL}, {0}, {0}, {0}};
+  an_run_options opt = {.threads = threads, .stop = stop};
+  an_run_summary s;
+  char err[256];
+  int rc = an_run(cfg, &o.base, &opt, &s, err, sizeof err);
+  assert_int_equal(rc, stop ? 1 : 0);
+  for (int k = 0; k < AN_NTAB; k++) {
+    if (!o.ncol[k] && o.expect[k]) fail_msg("%s: %s: %lld rows for no columns", what,
+                                            an_table_name((an_table)k), o.expect[k]);
+    if (stop ? o.got[k] > o.expect[k] : o.got[k] != o.expect[k])
+      fail_msg("%s: table %s: %lld rows, the layout said %lld", what, an_table_name((an_table)k),
+               o.got[k], o.expect[k]);
+  }
+  an_run_summary_free(&s);
+}
+
+/* The layout's rows (an_run_layout.rows, from the output schedule) are the
+ * rows each table gets: samples off the grid, a t_end off both, snapshots
+ * and probes and frames, one thread and two, RK4 and dopri5, the chain; and
+ * a run stopped at half time gets fewer. */
+static void test_expected_rows(void **state) {
+  (void)state;
+  an_config c = short_run(0.61, 0.03);
+  const double snaps[] = {0.6, 0.1, 0.07, 5.0}, probes[] = {0.3, 1.5};
+  free(c.output.snapshots); /* one past t_end, one off the grid, not sorted */
+  free(c.output.probes);
+  c.output.snapshots = malloc(sizeof snaps);
+  c.output.probes = malloc(sizeof probes);
+  assert_true(c.output.snapshots && c.output.probes);
+  memcpy(c.output.snapshots, snaps, sizeof snaps);
+  memcpy(c.output.probes, probes, sizeof probes);
+  c.output.nsnapshots = 4;
+  c.output.nprobes = 2;
+  c.output.frames = 7;
+  rows_as_expected(&c, 1, NULL, "rk4");
+  rows_as_expected(&c, 2, NULL, "rk4, two threads");
+  c.numerics.integrator = AN_INT_DOPRI5;
+  rows_as_expected(&c, 1, NULL, "dopri5");
+  c.numerics.integrator = AN_INT_RK4;
+  c.body.discretization = 1;
+  c.body.vertebrae = 5;
+  rows_as_expected(&c, 1, NULL, "chain");
+  c.body.discretization = 0;
+  volatile sig_atomic_t stop = 0;
+  c.numerics.t_end = 2;
+  an_run_options opt = {.stop = &stop, .progress = tu_stop_at_half, .progress_user = (void *)&stop};
+  counting_sink o = {{count_begin, count_rows, count_end, NULL}, {0}, {0}, {0}};
+  an_run_summary s;
+  char err[256];
+  assert_int_equal(an_run(&c, &o.base, &opt, &s, err, sizeof err), 1);
+  assert_true(o.got[AN_TAB_HEAD] > 0 && o.got[AN_TAB_HEAD] < o.expect[AN_TAB_HEAD]);
+  an_run_summary_free(&s);
+  an_config_free(&c);
+}
+
 /* Bad input does not start: exit 2 and a message, the sink never begun. */
 static void test_bad_input(void **state) {
   (void)state;
@@ -216,6 +308,7 @@ int main(void) {
       cmocka_unit_test(test_side_samples), cmocka_unit_test(test_null_sink),
       cmocka_unit_test(test_stop_flag),    cmocka_unit_test(test_chain_tables),
       cmocka_unit_test(test_chain_dopri5), cmocka_unit_test(test_bad_input),
+      cmocka_unit_test(test_expected_rows),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

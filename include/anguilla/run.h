@@ -34,6 +34,8 @@ typedef struct an_run_layout {
   int discrete;              /* 1 for body.discretization: discrete */
   int ncol[AN_NTAB];
   const char *const *col[AN_NTAB]; /* column names, static strings */
+  long long rows[AN_NTAB];   /* the rows each table has when the run reaches t_end, from
+                                the output schedule (fewer when it stops early); -1: not known */
 } an_run_layout;
 
 /* How a run ended. */

@@ -12,32 +12,50 @@ typedef struct {
   size_t nrow[AN_NTAB], cap[AN_NTAB];
 } memory_sink;
 
-/* Keep the layout; the tables start empty. */
-static int mem_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
-                     size_t errlen) {
-  (void)cfg, (void)err, (void)errlen;
-  memory_sink *o = (memory_sink *)s;
-  o->lay = *lay;
-  for (int k = 0; k < AN_NTAB; k++) o->nrow[k] = 0;
+/* Table k's capacity to cap rows; -1 with a message when out of memory. */
+static int grow(memory_sink *o, an_table k, size_t cap, char *err, size_t errlen) {
+  double *p = realloc(o->v[k], sizeof(double) * (size_t)o->lay.ncol[k] * cap);
+  if (!p) {
+    snprintf(err, errlen, "out of memory for the %s table (%zu rows)", an_table_name(k), cap);
+    return -1;
+  }
+  o->v[k] = p;
+  o->cap[k] = cap;
   return 0;
 }
 
-/* Append the rows to table k, doubling its capacity when full. */
+/* Room for need rows in table k (its capacity doubled); -1 when out of memory. */
+static int reserve(memory_sink *o, an_table k, size_t need, char *err, size_t errlen) {
+  if (need <= o->cap[k]) return 0;
+  size_t cap = o->cap[k] ? o->cap[k] : 64;
+  while (cap < need) cap *= 2;
+  return grow(o, k, cap, err, errlen);
+}
+
+/* Keep the layout; the tables start empty, with room for the rows the
+ * layout expects (up to MEM_AHEAD_MAX doubles each: no copy as they grow). */
+#define MEM_AHEAD_MAX ((size_t)1 << 27)
+static int mem_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
+                     size_t errlen) {
+  (void)cfg;
+  memory_sink *o = (memory_sink *)s;
+  o->lay = *lay;
+  for (int k = 0; k < AN_NTAB; k++) {
+    o->nrow[k] = 0;
+    size_t want = lay->rows[k] > 0 ? (size_t)lay->rows[k] : 0;
+    if (lay->ncol[k] && want <= MEM_AHEAD_MAX / (size_t)lay->ncol[k] && want > o->cap[k] &&
+        grow(o, (an_table)k, want, err, errlen))
+      return -1;
+  }
+  return 0;
+}
+
+/* Append the rows to table k. */
 static int mem_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
                     size_t errlen) {
   memory_sink *o = (memory_sink *)s;
   size_t nc = (size_t)o->lay.ncol[k], need = o->nrow[k] + (size_t)nrow;
-  if (need > o->cap[k]) {
-    size_t cap = o->cap[k] ? o->cap[k] : 64;
-    while (cap < need) cap *= 2;
-    double *p = realloc(o->v[k], sizeof(double) * nc * cap);
-    if (!p) {
-      snprintf(err, errlen, "out of memory for the %s table (%zu rows)", an_table_name(k), need);
-      return -1;
-    }
-    o->v[k] = p;
-    o->cap[k] = cap;
-  }
+  if (reserve(o, k, need, err, errlen)) return -1;
   memcpy(o->v[k] + nc * o->nrow[k], v, sizeof(double) * nc * (size_t)nrow);
   o->nrow[k] = need;
   return 0;

@@ -4,8 +4,11 @@
  * One writer and one reader per index, C11 atomics; a side that must wait
  * spins for up to SPIN_NS (the other side's step is about 20 us), then
  * sleeps on a condition variable that the other side signals only when
- * someone sleeps. */
+ * someone sleeps.  The thread starts on another processor than the
+ * caller's (other_cpus). */
+#define _GNU_SOURCE /* sched_getcpu, CPU_SET, pthread_attr_setaffinity_np */
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <time.h>
@@ -119,6 +122,25 @@ static void *trajectory(void *arg) {
   return NULL;
 }
 
+/* The processors the trajectory's thread may run on: the process's own but
+ * the caller's.  A virtual machine's scheduler that packs threads onto busy
+ * processors otherwise starts the thread 1 to 2 ms late, behind the caller's
+ * own work, and may keep the two on one processor (docs/performance.md
+ * "Two threads").  0 when the process has no other processor. */
+static int other_cpus(cpu_set_t *set) {
+#ifdef CPU_COUNT
+  int c = sched_getcpu();
+  if (c < 0 || sched_getaffinity(0, sizeof *set, set) || !CPU_ISSET(c, set) ||
+      CPU_COUNT(set) < 2)
+    return 0;
+  CPU_CLR(c, set);
+  return 1;
+#else
+  (void)set;
+  return 0;
+#endif
+}
+
 /* A fixed-step continuous run without a user gait callback. */
 int an_pipe_possible(const an_system *s, const an_config *c) {
   return s->ops->ahead && !s->adaptive && c->gait.type != AN_GAIT_USER && c->numerics.dt > 0;
@@ -139,7 +161,13 @@ an_pipe *an_pipe_start(an_system *s, volatile sig_atomic_t *stop) {
     free(p);
     return NULL;
   }
-  if (pthread_create(&p->thread, NULL, trajectory, p)) {
+  pthread_attr_t attr;
+  cpu_set_t set;
+  int have_attr = !pthread_attr_init(&attr);
+  if (have_attr && other_cpus(&set)) pthread_attr_setaffinity_np(&attr, sizeof set, &set);
+  int rc = pthread_create(&p->thread, have_attr ? &attr : NULL, trajectory, p);
+  if (have_attr) pthread_attr_destroy(&attr);
+  if (rc) {
     pthread_cond_destroy(&p->cv);
     pthread_mutex_destroy(&p->mu);
     free(p);

@@ -99,6 +99,25 @@ static void schedule_pop(schedule *s, double te) {
   while (s->isnap < s->nsnap && s->snap[s->isnap] <= te + s->tol) s->isnap++;
 }
 
+/* The rows of each table when the run reaches t_end: per output (the
+ * system's) times the samples, snapshots and frames of schedule s, counted
+ * as the loop will meet them; -1 past COUNT_MAX outputs. */
+#define COUNT_MAX 100000000LL
+static void count_rows(const schedule *s, const sys_rows *per, an_run_layout *lay) {
+  schedule c = *s;
+  long long n[3] = {0, 0, 0}, all = 0;
+  int sample, snap, frame;
+  for (double te; (te = next_output(&c, &sample, &snap, &frame)) < INFINITY && all < COUNT_MAX; all++) {
+    n[0] += sample;
+    n[1] += snap;
+    n[2] += frame;
+    schedule_pop(&c, te);
+  }
+  for (int k = 0; k < AN_NTAB; k++)
+    lay->rows[k] = !lay->ncol[k] ? 0 : all >= COUNT_MAX ? -1
+                 : per->once[k] + n[0] * per->sample[k] + n[1] * per->snap[k] + n[2] * per->frame[k];
+}
+
 /* The loop's state. */
 typedef struct {
   an_system *sys;
@@ -293,7 +312,9 @@ int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
   an_warn_numerics(&L.warn, L.c);
   L.check_every = L.c->gait.period > 0 ? L.c->gait.period / CHECKS_PER_PERIOD : 0;
   an_run_layout lay;
-  L.sys->ops->layout(L.sys, &lay);
+  sys_rows per;
+  L.sys->ops->layout(L.sys, &lay, &per);
+  count_rows(&L.sch, &per, &lay);
   /* two threads: the trajectory starts now, while the sink gets ready */
   if (opt && opt->threads >= 2 && an_pipe_possible(L.sys, L.c))
     L.pipe = an_pipe_start(L.sys, opt->stop); /* NULL: on this thread */

@@ -48,9 +48,17 @@ typedef struct {
 } chain_sys;
 
 
-/* The columns of the discrete run's tables. */
-static void layout(const an_system *s, an_run_layout *lay) {
+/* The columns of the discrete run's tables, and their rows per output (emit, body). */
+static void layout(const an_system *s, an_run_layout *lay, sys_rows *per) {
   memset(lay, 0, sizeof *lay);
+  memset(per, 0, sizeof *per);
+  const int nj = ((const chain_sys *)s)->ch->n; /* joints; bodies nj + 1 */
+  per->sample[AN_TAB_HEAD] = 1;
+  per->sample[AN_TAB_TORQUE] = nj;
+  per->sample[AN_TAB_JOINTS] = nj;
+  per->snap[AN_TAB_FIELDS] = nj + 1;
+  per->frame[AN_TAB_FRAMES] = nj + 1;
+  per->once[AN_TAB_BODY] = nj + 1;
   lay->discrete = 1;
   if (s->cfg->tow.on) SYS_TABLE(lay, AN_TAB_HEAD, HEAD_TOW_COLS);
   else SYS_TABLE(lay, AN_TAB_HEAD, HEAD_COLS);

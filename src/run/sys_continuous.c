@@ -36,9 +36,16 @@ typedef struct {
 } continuous;
 
 
-/* The columns of the continuous run's tables. */
-static void layout(const an_system *s, an_run_layout *lay) {
+/* The columns of the continuous run's tables, and their rows per output (emit, body). */
+static void layout(const an_system *s, an_run_layout *lay, sys_rows *per) {
   memset(lay, 0, sizeof *lay);
+  memset(per, 0, sizeof *per);
+  const int N = s->cfg->numerics.nodes;
+  per->sample[AN_TAB_HEAD] = 1;
+  per->sample[AN_TAB_TORQUE] = s->cfg->output.nprobes;
+  per->snap[AN_TAB_FIELDS] = N;
+  per->frame[AN_TAB_FRAMES] = N;
+  per->once[AN_TAB_BODY] = N;
   int tow = s->cfg->tow.on;
   lay->ncol[AN_TAB_HEAD] = tow ? SYS_NCOL(HEAD_TOW_COLS) : SYS_NCOL(HEAD_COLS);
   lay->col[AN_TAB_HEAD] = tow ? HEAD_TOW_COLS : HEAD_COLS;

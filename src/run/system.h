@@ -13,9 +13,17 @@ enum { SYS_MAIN = 0, SYS_SIDE = 1, SYS_AHEAD = 2 };
 struct an_warnings;
 
 typedef struct an_system an_system;
+
+/* The rows the system writes into each table per sample, per snapshot, per
+ * frame, and once before the loop (the body): what an_run_layout.rows counts
+ * from the output schedule. */
 typedef struct {
-  /* the tables' columns */
-  void (*layout)(const an_system *s, an_run_layout *lay);
+  int sample[AN_NTAB], snap[AN_NTAB], frame[AN_NTAB], once[AN_NTAB];
+} sys_rows;
+
+typedef struct {
+  /* the tables' columns, and the rows of each per output */
+  void (*layout)(const an_system *s, an_run_layout *lay, sys_rows *per);
   /* the body table's rows into the sink */
   int (*body)(an_system *s, an_sink *k, char *err, size_t n);
   /* one step of instance i towards t_stop (RK4: of numerics.dt, clipped; or

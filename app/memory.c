@@ -1,0 +1,43 @@
+/* The command line's memory: the start of malloc's heap on 2 MB pages,
+ * faulted in with one call (docs/performance.md "Page faults"). */
+#define _GNU_SOURCE
+#include "memory.h"
+
+#include <malloc.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#ifndef MADV_POPULATE_WRITE
+#define MADV_POPULATE_WRITE 23 /* Linux 5.14; older kernels refuse it: faults as before */
+#endif
+#define HUGE_PAGE ((uintptr_t)2 << 20)
+
+/* Where malloc's first growth lands (kept, so that it is not optimised away). */
+static void *volatile first_block;
+
+/* Start malloc's heap on a 2 MB boundary, grow it by `bytes`, ask for
+ * transparent huge pages over them and fault them in at once.  A 4 kB page
+ * faulted on first touch costs 5 to 10 us on a virtual machine; a run's 500
+ * of them cost more than its writing of run.h5.  Advice only: where the
+ * kernel refuses any of it, the heap is malloc's usual one. */
+void app_heap_reserve(size_t bytes) {
+#if defined(M_TOP_PAD) && defined(M_MMAP_THRESHOLD) && defined(MADV_HUGEPAGE)
+  mallopt(M_MMAP_THRESHOLD, 1 << 20); /* HDF5's 512 kB caches on the heap too */
+  mallopt(M_TRIM_THRESHOLD, 64 << 20); /* freed memory stays in the process */
+  mallopt(M_TOP_PAD, (int)bytes);
+  uintptr_t brk0 = (uintptr_t)sbrk(0);
+  uintptr_t start = (brk0 + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1);
+  if (brk0 == (uintptr_t)-1 || sbrk((intptr_t)(start - brk0)) == (void *)-1) return;
+  first_block = malloc(HUGE_PAGE / 2); /* the heap grows from start by bytes and more */
+  free(first_block);
+  uintptr_t end = (uintptr_t)sbrk(0) & ~(HUGE_PAGE - 1);
+  uintptr_t want = start + ((bytes + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1));
+  if (end > want) end = want;
+  if (end <= start || madvise((void *)start, end - start, MADV_HUGEPAGE)) return;
+  madvise((void *)start, end - start, MADV_POPULATE_WRITE);
+#else
+  (void)bytes;
+#endif
+}
