@@ -12,6 +12,9 @@
 #ifndef MADV_POPULATE_WRITE
 #define MADV_POPULATE_WRITE 23 /* Linux 5.14; older kernels refuse it: faults as before */
 #endif
+#ifndef MADV_COLLAPSE
+#define MADV_COLLAPSE 25 /* Linux 6.1; refused before: that 2 MB stays on 4 kB pages */
+#endif
 #define HUGE_PAGE ((uintptr_t)2 << 20)
 
 /* Where malloc's first growth lands (kept, so that it is not optimised away). */
@@ -20,8 +23,11 @@ static void *volatile first_block;
 /* Start malloc's heap on a 2 MB boundary, grow it by `bytes`, ask for
  * transparent huge pages over them and fault them in at once.  A 4 kB page
  * faulted on first touch costs 5 to 10 us on a virtual machine; a run's 500
- * of them cost more than its writing of run.h5.  Advice only: where the
- * kernel refuses any of it, the heap is malloc's usual one. */
+ * of them cost more than its writing of run.h5.  malloc's growth wrote its
+ * block headers on 4 kB pages before the advice: those are collapsed into a
+ * huge page (else the first 2 MB would stay on 4 kB pages, each first write
+ * 4 us).  Advice only: where the kernel refuses any of it, the heap is
+ * malloc's usual one. */
 void app_heap_reserve(size_t bytes) {
 #if defined(M_TOP_PAD) && defined(M_MMAP_THRESHOLD) && defined(MADV_HUGEPAGE)
   mallopt(M_MMAP_THRESHOLD, 1 << 20); /* HDF5's 512 kB caches on the heap too */
@@ -36,6 +42,7 @@ void app_heap_reserve(size_t bytes) {
   uintptr_t want = start + ((bytes + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1));
   if (end > want) end = want;
   if (end <= start || madvise((void *)start, end - start, MADV_HUGEPAGE)) return;
+  madvise((void *)start, end - start, MADV_COLLAPSE); /* fails where nothing was mapped */
   madvise((void *)start, end - start, MADV_POPULATE_WRITE);
 #else
   (void)bytes;
