@@ -4,6 +4,7 @@
 #define _XOPEN_SOURCE 700
 #include <math.h>
 
+#include "system.h" /* an_warn_contact */
 #include "testutil.h"
 
 /* Run cfg into a new memory sink; asserts the exit status rc. */
@@ -232,7 +233,7 @@ static int count_end(an_sink *s, const an_run_summary *sum, char *err, size_t n)
  * at most that many when it stops early. */
 static void rows_as_expected(const an_config *cfg, int threads, volatile sig_atomic_t *stop,
                              const char *what) {
-  counting_sink o = {{count_begin, count_rows, count_end, NULL}, {0}, {0}, {0}};
+  counting_sink o = {{count_begin, count_rows, count_end, NULL, NULL}, {0}, {0}, {0}};
   an_run_options opt = {.threads = threads, .stop = stop};
   an_run_summary s;
   char err[256];
@@ -278,13 +279,69 @@ static void test_expected_rows(void **state) {
   volatile sig_atomic_t stop = 0;
   c.numerics.t_end = 2;
   an_run_options opt = {.stop = &stop, .progress = tu_stop_at_half, .progress_user = (void *)&stop};
-  counting_sink o = {{count_begin, count_rows, count_end, NULL}, {0}, {0}, {0}};
+  counting_sink o = {{count_begin, count_rows, count_end, NULL, NULL}, {0}, {0}, {0}};
   an_run_summary s;
   char err[256];
   assert_int_equal(an_run(&c, &o.base, &opt, &s, err, sizeof err), 1);
   assert_true(o.got[AN_TAB_HEAD] > 0 && o.got[AN_TAB_HEAD] < o.expect[AN_TAB_HEAD]);
   an_run_summary_free(&s);
   an_config_free(&c);
+}
+
+/* The contact check of every pair, in order: the index of the first pair
+ * (i n + j) closer than its half-thicknesses, -1 when none. */
+static long brute_contact(int n, const double *X, const double *r, const double *b) {
+  for (int i = 0; i < n; i++)
+    for (int j = i + 1; j < n; j++) {
+      double reach = b[i] + b[j];
+      if (X[j] - X[i] <= 2 * reach || !(reach > 0)) continue;
+      double d2 = 0;
+      for (int k = 0; k < 3; k++) d2 += (r[3 * i + k] - r[3 * j + k]) * (r[3 * i + k] - r[3 * j + k]);
+      if (d2 < reach * reach) return (long)i * n + j;
+    }
+  return -1;
+}
+
+/* The contact warning, which skips the pairs the polyline proves apart,
+ * finds what checking every pair finds, and reports the same first pair:
+ * 3000 random bodies of 2 to 300 sections, coiled (a random walk of unit
+ * steps in X), some crossing themselves, some only grazing. */
+static void test_contact_pruned(void **state) {
+  (void)state;
+  srand(7);
+  int found = 0;
+  for (int c = 0; c < 3000; c++) {
+    int n = 2 + rand() % 299;
+    double *X = malloc(sizeof(double) * n), *b = malloc(sizeof(double) * n);
+    double *r = malloc(sizeof(double) * 3 * n);
+    double h = 0.01 + 0.05 * rand() / RAND_MAX, bs = h * (0.2 + 3.0 * rand() / RAND_MAX);
+    double dir[3] = {1, 0, 0};
+    for (int i = 0; i < n; i++) {
+      X[i] = h * i;
+      b[i] = bs * (0.2 + (double)rand() / RAND_MAX);
+      for (int k = 0; k < 3; k++) dir[k] += 0.9 * ((double)rand() / RAND_MAX - 0.5);
+      double l = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+      for (int k = 0; k < 3; k++) {
+        dir[k] /= l;
+        r[3 * i + k] = i ? r[3 * (i - 1) + k] + h * dir[k] * (0.5 + 0.5 * rand() / RAND_MAX) : 0;
+      }
+    }
+    long want = brute_contact(n, X, r, b);
+    an_warnings w = {0};
+    an_warn_contact(&w, n, X, 1, r, b, b, NULL, 0.5);
+    if ((want >= 0) != (w.n == 1))
+      fail_msg("case %d (%d sections): brute force %ld, the check %d warnings", c, n, want, w.n);
+    if (want >= 0) {
+      char x[64];
+      snprintf(x, sizeof x, "X = %.4g m and X = %.4g m", X[want / n], X[want % n]);
+      if (!strstr(w.text[0], x)) fail_msg("case %d: '%s' lacks '%s'", c, w.text[0], x);
+      found++;
+    }
+    an_warnings_free(&w);
+    free(X), free(b), free(r);
+  }
+  print_message("%d of 3000 random bodies pass through themselves\n", found);
+  assert_true(found > 300 && found < 2700);
 }
 
 /* Bad input does not start: exit 2 and a message, the sink never begun. */
@@ -308,7 +365,7 @@ int main(void) {
       cmocka_unit_test(test_side_samples), cmocka_unit_test(test_null_sink),
       cmocka_unit_test(test_stop_flag),    cmocka_unit_test(test_chain_tables),
       cmocka_unit_test(test_chain_dopri5), cmocka_unit_test(test_bad_input),
-      cmocka_unit_test(test_expected_rows),
+      cmocka_unit_test(test_expected_rows), cmocka_unit_test(test_contact_pruned),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

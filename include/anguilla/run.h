@@ -85,6 +85,13 @@ struct an_sink {
   int (*end)(an_sink *s, const an_run_summary *sum, char *err, size_t errlen);
   /* release the sink (also when end was never called) */
   void (*destroy)(an_sink *s);
+  /* optional (NULL: none): a slice of the work end would do, done ahead
+   * with two threads (an_run_options.threads): by the loop's thread while
+   * it waits for the trajectory's, and by the trajectory's once it is done,
+   * while rows may run on the other (the sink keeps its own lock); returns 1
+   * while some is left.  The hdf5 sink makes run.h5's file, groups and
+   * datasets there. */
+  int (*idle)(an_sink *s);
 };
 
 /* The run files in directory dir (created with its parents): head.csv,

@@ -68,6 +68,12 @@ static inline void an_headvel_of(const an_model *m, const double R[9], const dou
   an_mulvT(R, rel, hv->vr);
 }
 
+/* Six values kept for one state: its time and head state, to the bit. */
+typedef struct {
+  double key[1 + AN_NHEAD], v[6];
+  int ok;
+} an_memo;
+
 typedef struct an_work {
   struct an_shape shape[AN_NCACHE]; /* the last shapes, by time */
   int next;
@@ -87,11 +93,11 @@ typedef struct an_work {
   double *tau;            /* npoint x 3: torque density without -t1 x n, eq. 64 */
   double *np, *Cp;        /* npoint x 3: n and C = R M along X (head frame) */
   double h_next;          /* dopri5: the step size proposed for the next step */
-  /* the head acceleration of eq. 61 (F_o) at one head state, key = t, r_o,
-   * q_o, v_o, omega_o to the bit: the fields' solve is the next RK4 step's
-   * first stage (an_acc_cached) */
-  double acc_key[1 + AN_NHEAD], acc[6];
-  int acc_ok;
+  /* values at one state, key = t, r_o, q_o, v_o, omega_o to the bit
+   * (an_memo_get): the head acceleration of eq. 61 (F_o), which the fields
+   * solve and the next RK4 step's first stage takes; the momentum [P; H],
+   * which the two-thread loop's trajectory computes for the rows */
+  an_memo acc, mom;
   void *gws;              /* table gait: its B-spline workspace (gaittable.c) */
 } an_work;
 
@@ -188,12 +194,12 @@ void an_strain_point(const an_model *m, an_work *wk, int p, double t, double G[3
                      double Gdd[3]);
 /* forward.c: the head state y = [r_o, q_o, v_o, omega_o] of d and back; R_o and the
  * head velocities of a state (q_o normalised first, as in every stage); the
- * acceleration cache */
+ * values kept for one state (an_work.acc, .mom) */
 void an_head_pack(const an_data *d, double y[AN_NHEAD]);
 void an_head_unpack(const double y[AN_NHEAD], an_data *d);
 void an_head_frame(const an_model *m, const double y[AN_NHEAD], double R[9], an_headvel *hv);
-const double *an_acc_cached(const an_work *wk, double t, const double y[AN_NHEAD]);
-void an_acc_store(an_work *wk, double t, const double y[AN_NHEAD], const double acc[6]);
+const double *an_memo_get(const an_memo *c, double t, const double y[AN_NHEAD]);
+void an_memo_put(an_memo *c, double t, const double y[AN_NHEAD], const double v[6]);
 /* model.c: reader's periodic shapes from writer's slots, which writer fills
  * before reader reads them (the two-thread loop) */
 void an_data_share_slots(an_data *reader, an_data *writer);

@@ -32,18 +32,18 @@ void an_head_frame(const an_model *m, const double y[AN_NHEAD], double R[9], an_
   an_headvel_of(m, R, y + 7, y + 10, hv);
 }
 
-/* The cached head acceleration (F_o) at time t and head state y, or NULL. */
-const double *an_acc_cached(const an_work *wk, double t, const double y[AN_NHEAD]) {
-  if (!wk->acc_ok || wk->acc_key[0] != t) return NULL;
-  return memcmp(wk->acc_key + 1, y, AN_NHEAD * sizeof(double)) ? NULL : wk->acc;
+/* The values c keeps for time t and head state y, or NULL. */
+const double *an_memo_get(const an_memo *c, double t, const double y[AN_NHEAD]) {
+  if (!c->ok || c->key[0] != t) return NULL;
+  return memcmp(c->key + 1, y, AN_NHEAD * sizeof(double)) ? NULL : c->v;
 }
 
-/* Keep acc as the head acceleration at (t, y). */
-void an_acc_store(an_work *wk, double t, const double y[AN_NHEAD], const double acc[6]) {
-  wk->acc_key[0] = t;
-  memcpy(wk->acc_key + 1, y, AN_NHEAD * sizeof(double));
-  memcpy(wk->acc, acc, 6 * sizeof(double));
-  wk->acc_ok = 1;
+/* Keep v as the values at (t, y). */
+void an_memo_put(an_memo *c, double t, const double y[AN_NHEAD], const double v[6]) {
+  c->key[0] = t;
+  memcpy(c->key + 1, y, AN_NHEAD * sizeof(double));
+  memcpy(c->v, v, 6 * sizeof(double));
+  c->ok = 1;
 }
 
 /* Shape, R_o and head velocities (F_o) at the current state (its head state in y). */
@@ -70,14 +70,14 @@ static const struct an_shape *current(const an_model *m, an_data *d, double R[9]
 static int head_acc(const an_model *m, an_data *d, const struct an_shape *s,
                     const an_headvel *hv, const double y[AN_NHEAD], double acc[6]) {
   an_work *wk = d->work;
-  const double *c = an_acc_cached(wk, d->t, y);
+  const double *c = an_memo_get(&wk->acc, d->t, y);
   if (c) {
     memcpy(acc, c, 6 * sizeof(double));
     return 1;
   }
   if (!an_head_solve(m, s, hv, wk->out, acc)) return 0;
   d->nfirst++;
-  an_acc_store(wk, d->t, y, acc);
+  an_memo_put(&wk->acc, d->t, y, acc);
   return 1;
 }
 
@@ -242,11 +242,19 @@ an_status an_fields_except_orientation(const an_model *m, an_data *d) {
   return d->status = ok ? AN_OK : AN_ERR_NAN;
 }
 
-/* P = int rho A rdot dX and H = int (r x rho A rdot + rho I omega) dX (about O). */
+/* P = int rho A rdot dX and H = int (r x rho A rdot + rho I omega) dX (about
+ * O); kept for the state (an_work.mom), and taken from there at it. */
 void an_momentum(const an_model *m, an_data *d, double P[3], double H[3]) {
-  double R[9];
+  double R[9], y[AN_NHEAD];
   an_headvel hv;
-  const struct an_shape *s = current(m, d, R, &hv);
+  an_head_pack(d, y);
+  const double *kept = an_memo_get(&d->work->mom, d->t, y);
+  if (kept) {
+    memcpy(P, kept, 3 * sizeof(double));
+    memcpy(H, kept + 3, 3 * sizeof(double));
+    return;
+  }
+  const struct an_shape *s = current_y(m, d, R, &hv, y);
   double Ph[3] = {0, 0, 0}, Hh[3] = {0, 0, 0};
   for (int p = 0; p < m->npoint; p++) {
     double Q[9], r[3], sw[3], su[3];
@@ -270,6 +278,8 @@ void an_momentum(const an_model *m, an_data *d, double P[3], double H[3]) {
   an_mulv(R, Hh, Hr);
   an_cross(d->r_o, P, rP);
   for (int k = 0; k < 3; k++) H[k] = rP[k] + Hr[k];
+  double PH[6] = {P[0], P[1], P[2], H[0], H[1], H[2]};
+  an_memo_put(&d->work->mom, d->t, y, PH);
 }
 
 /* The water's share under the strip theory of the slices (any fluid model

@@ -18,7 +18,7 @@ static an_status deriv(const an_model *m, an_data *d, double t, const double *y,
   an_headvel hv;
   an_head_frame(m, y, R, &hv);
   double acc[6];
-  const double *c = an_acc_cached(wk, t, y);
+  const double *c = an_memo_get(&wk->acc, t, y);
   if (c) {
     memcpy(acc, c, sizeof acc);
   } else {

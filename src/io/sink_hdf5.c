@@ -5,7 +5,10 @@
  * configuration (attribute "config", YAML) and the summary (attribute
  * "summary", summary.json's text).  The rows are kept in memory during the
  * run (a memory sink) and written at its end under .run.h5.tmp, renamed into
- * place; the directory is locked as for the CSV files.  Read back by
+ * place; the directory is locked as for the CSV files.  The file, its groups
+ * and its datasets, sized for the rows the layout expects, are made ahead
+ * while the run loop waits for the trajectory's thread (h5_idle); a run that
+ * ends early, with other rows, has its file written whole at the end.  Read back by
  * an_hdf5_read_table and an_hdf5_read_attr (anguilla plot, the bindings). */
 #include <dlfcn.h>
 #include <errno.h>
@@ -95,6 +98,12 @@ typedef struct {
   char dir[4096];
   int lock;        /* the directory, flock'ed; -1 when not held */
   char *config;    /* the resolved configuration as YAML (owned) */
+  /* run.h5 made ahead (ahead_slice): under its temporary name, the groups
+   * and datasets sized for lay.rows */
+  an_run_layout lay;
+  int ahead;       /* 0 not begun, 1 under way, 2 made, -1 given up */
+  int k, j;        /* the next table, and its next column (-1: its group) */
+  hid_t file, group[AN_NTAB], *dset[AN_NTAB];
 } hdf5_sink;
 
 /* The unit of a column by its name ("-" for indices and ratios). */
@@ -197,41 +206,17 @@ static int write_table(hid_t f, const an_sink *mem, an_table k) {
   return rc;
 }
 
-/* Lock the directory, keep the configuration's text, start the memory tables. */
-static int h5_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
-                    size_t errlen) {
-  hdf5_sink *o = (hdf5_sink *)s;
-  if (h5_ready(err, errlen)) return -1; /* before anything is made */
-  if ((o->lock = an_outdir_lock(o->dir, err, errlen)) < 0) return -1;
-  free(o->config);
-  if (!(o->config = an_config_yaml(cfg))) {
-    snprintf(err, errlen, "out of memory");
-    return -1;
-  }
-  return o->mem->begin(o->mem, lay, cfg, err, errlen);
+/* ------------------------------------------------------- run.h5 made ahead */
+
+/* The temporary and final names of run.h5 in o's directory. */
+static void file_names(const hdf5_sink *o, char *tmp, char *fin, size_t n) {
+  snprintf(tmp, n, "%s/.run.h5.tmp", o->dir);
+  snprintf(fin, n, "%s/run.h5", o->dir);
 }
 
-/* Keep the rows until the end. */
-static int h5_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
-                   size_t errlen) {
-  hdf5_sink *o = (hdf5_sink *)s;
-  return o->mem->rows(o->mem, k, nrow, v, err, errlen);
-}
-
-/* Write run.h5 under its temporary name, then rename it into place. */
-static int h5_write(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
-  hdf5_sink *o = (hdf5_sink *)s;
-  char tmp[4200], fin[4200];
-  snprintf(tmp, sizeof tmp, "%s/.run.h5.tmp", o->dir);
-  snprintf(fin, sizeof fin, "%s/run.h5", o->dir);
-  char *json = an_run_summary_json(sum, 1);
-  h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported here, one line */
-  hid_t f = json ? h5.f.H5Fcreate(tmp, 0x0002u /* H5F_ACC_TRUNC */, H5P_DEFAULT, H5P_DEFAULT) : -1;
-  int rc = f < 0 || put_string_attr(f, "config", o->config) ||
-           put_string_attr(f, "summary", json);
-  for (int k = 0; k < AN_NTAB && !rc; k++) rc = write_table(f, o->mem, (an_table)k);
-  if (f >= 0 && h5.f.H5Fclose(f) < 0) rc = -1;
-  free(json);
+/* The written file tmp renamed to fin; after a failure (rc), removed, and
+ * why in err.  0 or -1. */
+static int put_in_place(int rc, const char *tmp, const char *fin, char *err, size_t errlen) {
   if (rc) {
     int e = errno;
     unlink(tmp);
@@ -247,10 +232,197 @@ static int h5_write(an_sink *s, const an_run_summary *sum, char *err, size_t err
   return 0;
 }
 
-/* h5_write holding the library's lock. */
-static int h5_end(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
+/* Close what was made ahead and remove the file: end writes it whole. */
+static void ahead_drop(hdf5_sink *o) {
+  if (o->ahead == 1 || o->ahead == 2) {
+    for (int k = 0; k < AN_NTAB; k++) {
+      for (int j = 0; o->dset[k] && j < o->lay.ncol[k]; j++)
+        if (o->dset[k][j] >= 0) h5.f.H5Dclose(o->dset[k][j]);
+      if (o->group[k] >= 0) h5.f.H5Gclose(o->group[k]);
+    }
+    if (o->file >= 0) h5.f.H5Fclose(o->file);
+    char tmp[4200], fin[4200];
+    file_names(o, tmp, fin, sizeof tmp);
+    unlink(tmp);
+  }
+  for (int k = 0; k < AN_NTAB; k++) {
+    free(o->dset[k]);
+    o->dset[k] = NULL;
+  }
+  o->ahead = -1;
+}
+
+/* Dataset name of n doubles in group g, with its "units"; its id or -1. */
+static hid_t make_dataset(hid_t g, const char *name, long long n) {
+  hsize_t dim = (hsize_t)n;
+  hid_t sp = h5.f.H5Screate_simple(1, &dim, NULL), d = -1;
+  if (sp >= 0) d = h5.f.H5Dcreate2(g, name, h5.f64le, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (sp >= 0) h5.f.H5Sclose(sp);
+  if (d >= 0 && put_string_attr(d, "units", unit_of(name))) {
+    h5.f.H5Dclose(d);
+    d = -1;
+  }
+  return d;
+}
+
+/* The next slice of run.h5 made ahead: the file and its "config", then a
+ * table's group and "columns", then one dataset; 1 while some is left, 0
+ * when all is made or it was given up (a table of unknown rows, an error). */
+static int ahead_slice(hdf5_sink *o) {
+  if (o->ahead < 0 || o->ahead == 2) return 0;
+  if (o->ahead == 0) {
+    char tmp[4200], fin[4200];
+    file_names(o, tmp, fin, sizeof tmp);
+    h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported by end, one line */
+    for (int k = 0; k < AN_NTAB; k++) o->group[k] = -1;
+    o->file = h5.f.H5Fcreate(tmp, 0x0002u /* H5F_ACC_TRUNC */, H5P_DEFAULT, H5P_DEFAULT);
+    o->ahead = 1;
+    o->k = 0;
+    o->j = -1;
+    if (o->file < 0 || put_string_attr(o->file, "config", o->config)) goto give_up;
+    return 1;
+  }
+  while (o->k < AN_NTAB && !o->lay.ncol[o->k]) o->k++;
+  if (o->k == AN_NTAB) {
+    o->ahead = 2;
+    return 0;
+  }
+  const int k = o->k, nc = o->lay.ncol[k];
+  if (o->lay.rows[k] < 0) goto give_up;
+  if (o->j < 0) {
+    const char *const *cols = o->lay.col[k];
+    size_t len = 1;
+    for (int j = 0; j < nc; j++) len += strlen(cols[j]) + 1;
+    char *names = malloc(len);
+    if (!(o->dset[k] = malloc(sizeof(hid_t) * (size_t)nc)) || !names) { free(names); goto give_up; }
+    for (int j = 0; j < nc; j++) o->dset[k][j] = -1;
+    names[0] = '\0';
+    for (int j = 0; j < nc; j++) strcat(strcat(names, j ? "," : ""), cols[j]);
+    o->group[k] = h5.f.H5Gcreate2(o->file, an_table_name(k), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    int bad = o->group[k] < 0 || put_string_attr(o->group[k], "columns", names);
+    free(names);
+    if (bad) goto give_up;
+    o->j = 0;
+    return 1;
+  }
+  if ((o->dset[k][o->j] = make_dataset(o->group[k], o->lay.col[k][o->j], o->lay.rows[k])) < 0)
+    goto give_up;
+  if (++o->j == nc) {
+    o->k++;
+    o->j = -1;
+  }
+  return 1;
+give_up:
+  ahead_drop(o);
+  return 0;
+}
+
+/* Whether every table has the rows its datasets were made for. */
+static int ahead_fits(const hdf5_sink *o) {
+  for (int k = 0; k < AN_NTAB; k++) {
+    int nrow = 0;
+    if (o->lay.ncol[k] && (!an_sink_memory_table(o->mem, k, &nrow, NULL, NULL) ||
+                           nrow != o->lay.rows[k]))
+      return 0;
+  }
+  return 1;
+}
+
+/* The rows into the datasets made ahead, the summary, then closed and
+ * renamed into place; 0 or -1 (the file removed). */
+static int ahead_write(hdf5_sink *o, const an_run_summary *sum, char *err, size_t errlen) {
+  char tmp[4200], fin[4200];
+  file_names(o, tmp, fin, sizeof tmp);
+  char *json = an_run_summary_json(sum, 1);
+  int rc = json ? put_string_attr(o->file, "summary", json) : -1;
+  free(json);
+  for (int k = 0; k < AN_NTAB && !rc; k++) {
+    int nrow = 0, ncol = o->lay.ncol[k];
+    const double *v = ncol ? an_sink_memory_table(o->mem, k, &nrow, NULL, NULL) : NULL;
+    if (!v || !nrow) continue;
+    double *col = malloc(sizeof(double) * (size_t)nrow);
+    rc = col ? 0 : -1;
+    for (int j = 0; j < ncol && !rc; j++) {
+      for (int i = 0; i < nrow; i++) col[i] = v[(size_t)i * (size_t)ncol + (size_t)j];
+      rc = h5.f.H5Dwrite(o->dset[k][j], h5.native_double, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) < 0;
+    }
+    free(col);
+  }
+  for (int k = 0; k < AN_NTAB; k++) {
+    for (int j = 0; o->dset[k] && j < o->lay.ncol[k]; j++) h5.f.H5Dclose(o->dset[k][j]);
+    if (o->group[k] >= 0) h5.f.H5Gclose(o->group[k]);
+    free(o->dset[k]);
+    o->dset[k] = NULL;
+    o->group[k] = -1;
+  }
+  if (h5.f.H5Fclose(o->file) < 0) rc = -1;
+  o->file = -1;
+  o->ahead = -1;
+  return put_in_place(rc, tmp, fin, err, errlen);
+}
+
+/* A slice of run.h5 made ahead, holding the library's lock. */
+static int h5_idle(an_sink *s) {
+  hdf5_sink *o = (hdf5_sink *)s;
   pthread_mutex_lock(&h5_lock);
-  int rc = h5_write(s, sum, err, errlen);
+  int more = ahead_slice(o);
+  pthread_mutex_unlock(&h5_lock);
+  return more;
+}
+
+/* Lock the directory, keep the configuration's text, start the memory tables. */
+static int h5_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
+                    size_t errlen) {
+  hdf5_sink *o = (hdf5_sink *)s;
+  if (h5_ready(err, errlen)) return -1; /* before anything is made */
+  if ((o->lock = an_outdir_lock(o->dir, err, errlen)) < 0) return -1;
+  free(o->config);
+  if (!(o->config = an_config_yaml(cfg))) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  o->lay = *lay;
+  o->ahead = 0;
+  return o->mem->begin(o->mem, lay, cfg, err, errlen);
+}
+
+/* Keep the rows until the end. */
+static int h5_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
+                   size_t errlen) {
+  hdf5_sink *o = (hdf5_sink *)s;
+  return o->mem->rows(o->mem, k, nrow, v, err, errlen);
+}
+
+/* Write run.h5 under its temporary name, then rename it into place. */
+static int h5_write(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
+  hdf5_sink *o = (hdf5_sink *)s;
+  char tmp[4200], fin[4200];
+  file_names(o, tmp, fin, sizeof tmp);
+  char *json = an_run_summary_json(sum, 1);
+  h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported here, one line */
+  hid_t f = json ? h5.f.H5Fcreate(tmp, 0x0002u /* H5F_ACC_TRUNC */, H5P_DEFAULT, H5P_DEFAULT) : -1;
+  int rc = f < 0 || put_string_attr(f, "config", o->config) ||
+           put_string_attr(f, "summary", json);
+  for (int k = 0; k < AN_NTAB && !rc; k++) rc = write_table(f, o->mem, (an_table)k);
+  if (f >= 0 && h5.f.H5Fclose(f) < 0) rc = -1;
+  free(json);
+  return put_in_place(rc, tmp, fin, err, errlen);
+}
+
+/* The rest of run.h5 made ahead and the rows written into it; a run whose
+ * tables have other rows than expected (it stopped early) written whole
+ * (h5_write).  Holding the library's lock. */
+static int h5_end(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
+  hdf5_sink *o = (hdf5_sink *)s;
+  pthread_mutex_lock(&h5_lock);
+  while (ahead_slice(o)) {}
+  int rc;
+  if (o->ahead == 2 && ahead_fits(o)) {
+    rc = ahead_write(o, sum, err, errlen);
+  } else {
+    ahead_drop(o);
+    rc = h5_write(s, sum, err, errlen);
+  }
   pthread_mutex_unlock(&h5_lock);
   return rc;
 }
@@ -258,6 +430,11 @@ static int h5_end(an_sink *s, const an_run_summary *sum, char *err, size_t errle
 /* Release the sink and its tables. */
 static void h5_destroy(an_sink *s) {
   hdf5_sink *o = (hdf5_sink *)s;
+  if (o->ahead > 0) { /* begun, never ended: the file made ahead removed */
+    pthread_mutex_lock(&h5_lock);
+    ahead_drop(o);
+    pthread_mutex_unlock(&h5_lock);
+  }
   an_sink_free(o->mem);
   free(o->config);
   if (o->lock >= 0) close(o->lock);
@@ -278,7 +455,9 @@ an_sink *an_sink_hdf5(const char *dir, char *err, size_t errlen) {
   o->base.rows = h5_rows;
   o->base.end = h5_end;
   o->base.destroy = h5_destroy;
+  o->base.idle = h5_idle;
   o->lock = -1;
+  o->file = -1;
   snprintf(o->dir, sizeof o->dir, "%s", dir);
   return &o->base;
 }

@@ -15,8 +15,9 @@
 
 #include "pipeline.h"
 
-#define RING 64          /* grid states in flight at most */
+#define RING 256         /* grid states in flight at most (the loop's thread may do 1 ms of sink work) */
 #define SPIN_NS 200000LL /* spin this long before sleeping */
+#define GO_SPIN_NS 5000000LL /* the new thread spins this long for its system (a wake costs 0.1 to 1 ms) */
 
 typedef struct {
   an_pipe_kind kind;
@@ -31,6 +32,8 @@ struct an_pipe {
   _Atomic long long head; /* entries put (the trajectory's thread writes it) */
   _Atomic long long tail; /* entries taken (the loop's thread writes it) */
   _Atomic int quit;       /* the loop is done: the trajectory stops */
+  _Atomic int go;         /* sys is set: the trajectory starts */
+  an_sink *_Atomic sink;  /* begun: its work ahead, once the trajectory is made */
   _Atomic int sleepers;   /* threads waiting on cv */
   pthread_mutex_t mu;
   pthread_cond_t cv;
@@ -59,13 +62,16 @@ static int can_put(an_pipe *p) {
 /* Whether the loop's thread may take an entry. */
 static int can_take(an_pipe *p) { return atomic_load(&p->head) > atomic_load(&p->tail); }
 
-/* Wait until ready(p): spin, then sleep on cv. */
-static void wait_until(an_pipe *p, int (*ready)(an_pipe *)) {
+/* Whether the trajectory's thread has its system (or must quit). */
+static int can_go(an_pipe *p) { return atomic_load(&p->go) || atomic_load(&p->quit); }
+
+/* Wait until ready(p): spin for up to spin_ns, then sleep on cv. */
+static void wait_spin(an_pipe *p, int (*ready)(an_pipe *), long long spin_ns) {
   if (ready(p)) return;
   long long t0 = now_ns();
   for (int i = 0; !ready(p); i++) {
     relax();
-    if ((i & 255) == 255 && now_ns() - t0 > SPIN_NS) break;
+    if ((i & 255) == 255 && now_ns() - t0 > spin_ns) break;
   }
   if (ready(p)) return;
   pthread_mutex_lock(&p->mu);
@@ -74,6 +80,9 @@ static void wait_until(an_pipe *p, int (*ready)(an_pipe *)) {
   atomic_fetch_sub(&p->sleepers, 1);
   pthread_mutex_unlock(&p->mu);
 }
+
+/* Wait until ready(p), the spin of a step. */
+static void wait_until(an_pipe *p, int (*ready)(an_pipe *)) { wait_spin(p, ready, SPIN_NS); }
 
 /* Wake the other side if it sleeps (after an atomic store it waits for). */
 static void wake(an_pipe *p) {
@@ -99,6 +108,8 @@ static int put(an_pipe *p, const entry *e) {
  * failed step, the stop flag or the loop's quit. */
 static void *trajectory(void *arg) {
   an_pipe *p = arg;
+  wait_spin(p, can_go, GO_SPIN_NS);
+  if (atomic_load(&p->quit)) return NULL;
   an_system *s = p->sys;
   double T = s->cfg->numerics.t_end, dt = s->cfg->numerics.dt;
   entry e0 = {PIPE_STATE, AN_OK, {0}}; /* the initial state first: its shape computed here */
@@ -119,6 +130,9 @@ static void *trajectory(void *arg) {
     e.st = st;
     if (put(p, &e) || st) break;
   }
+  /* the trajectory made, while the loop's thread catches up: the sink's work ahead */
+  an_sink *k = atomic_load(&p->sink);
+  while (k && k->idle && !atomic_load(&p->quit) && k->idle(k)) {}
   return NULL;
 }
 
@@ -142,17 +156,17 @@ static int other_cpus(cpu_set_t *set) {
 }
 
 /* A fixed-step continuous run without a user gait callback. */
-int an_pipe_possible(const an_system *s, const an_config *c) {
-  return s->ops->ahead && !s->adaptive && c->gait.type != AN_GAIT_USER && c->numerics.dt > 0;
+int an_pipe_possible(const an_config *c) {
+  return c->body.discretization == AN_CONTINUOUS && c->numerics.integrator == AN_INT_RK4 &&
+         c->gait.type != AN_GAIT_USER && c->numerics.dt > 0;
 }
 
-/* Start the trajectory's thread from the main instance's state. */
-an_pipe *an_pipe_start(an_system *s, volatile sig_atomic_t *stop) {
+/* Start the trajectory's thread, which waits for its system (an_pipe_go). */
+an_pipe *an_pipe_spawn(volatile sig_atomic_t *stop) {
   an_pipe *p = calloc(1, sizeof *p);
   if (!p) return NULL;
-  p->sys = s;
   p->stop = stop;
-  if (s->ops->ahead(s) || pthread_mutex_init(&p->mu, NULL)) {
+  if (pthread_mutex_init(&p->mu, NULL)) {
     free(p);
     return NULL;
   }
@@ -176,6 +190,9 @@ an_pipe *an_pipe_start(an_system *s, volatile sig_atomic_t *stop) {
   return p;
 }
 
+/* Whether the next entry is there (the loop's thread would not wait for it). */
+int an_pipe_has_next(an_pipe *p) { return can_take(p); }
+
 /* Wait for the next entry; its kind (the entry stays in the ring). */
 an_pipe_kind an_pipe_wait(an_pipe *p) {
   wait_until(p, can_take);
@@ -193,6 +210,23 @@ an_status an_pipe_take(an_pipe *p) {
   wake(p);
   return st;
 }
+
+/* Hand system s to p's thread, which steps a copy of its main instance
+ * (made here); -1 when s has none (out of memory): p is ended. */
+int an_pipe_go(an_pipe *p, an_system *s) {
+  if (!s->ops->ahead || s->ops->ahead(s)) {
+    an_pipe_end(p);
+    return -1;
+  }
+  p->sys = s;
+  atomic_store(&p->go, 1);
+  wake(p);
+  return 0;
+}
+
+/* The sink the run writes into, begun: once the trajectory is made, the
+ * thread does its work ahead (an_sink.idle) while the loop catches up. */
+void an_pipe_sink(an_pipe *p, an_sink *k) { atomic_store(&p->sink, k); }
 
 /* Stop the trajectory's thread, join it, release p. */
 void an_pipe_end(an_pipe *p) {

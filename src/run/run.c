@@ -216,9 +216,14 @@ static int after_step(loop *L) {
 }
 
 /* Whether the run stops before step k: the stop flag (with two threads, as
- * the trajectory's thread saw it before that step). */
+ * the trajectory's thread saw it before that step).  With two threads, the
+ * sink's work ahead fills the wait for that step's state. */
 static int stop_requested(loop *L) {
-  if (L->pipe) return an_pipe_wait(L->pipe) == PIPE_STOPPED;
+  if (L->pipe) {
+    an_sink *k = L->sink;
+    while (k && k->idle && !an_pipe_has_next(L->pipe) && k->idle(k)) {}
+    return an_pipe_wait(L->pipe) == PIPE_STOPPED;
+  }
   return L->opt && L->opt->stop && *L->opt->stop;
 }
 
@@ -291,9 +296,14 @@ int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
            an_run_summary *sum, char *err, size_t errlen) {
   memset(sum, 0, sizeof *sum);
   loop L = {0};
+  /* two threads: the trajectory's starts now, while the system is built */
+  if (opt && opt->threads >= 2 && an_pipe_possible(cfg)) L.pipe = an_pipe_spawn(opt->stop);
   L.sys = cfg->body.discretization ? an_system_chain(cfg, err, errlen)
                                    : an_system_continuous(cfg, err, errlen);
-  if (!L.sys) return 2;
+  if (!L.sys) {
+    an_pipe_end(L.pipe);
+    return 2;
+  }
   L.sink = sink;
   L.opt = opt;
   L.c = L.sys->cfg;
@@ -315,12 +325,12 @@ int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
   sys_rows per;
   L.sys->ops->layout(L.sys, &lay, &per);
   count_rows(&L.sch, &per, &lay);
-  /* two threads: the trajectory starts now, while the sink gets ready */
-  if (opt && opt->threads >= 2 && an_pipe_possible(L.sys, L.c))
-    L.pipe = an_pipe_start(L.sys, opt->stop); /* NULL: on this thread */
+  /* the trajectory starts now, while the sink gets ready (NULL: on this thread) */
+  if (L.pipe && an_pipe_go(L.pipe, L.sys)) L.pipe = NULL;
   if (sink && (sink->begin(sink, &lay, L.c, err, errlen) ||
                L.sys->ops->body(L.sys, sink, err, errlen)))
     goto out;
+  if (L.pipe) an_pipe_sink(L.pipe, sink);
   double w0 = wall_now();
   time_loop(&L);
   an_pipe_end(L.pipe);

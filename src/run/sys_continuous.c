@@ -32,7 +32,8 @@ static const char *const FRAMES_COLS[] = {"t",  "X",  "x",  "y",  "z",  "qw", "q
 typedef struct {
   an_system s;
   an_model *m;
-  an_data *d[3]; /* SYS_MAIN, SYS_SIDE, SYS_AHEAD */
+  an_data *d[3];       /* SYS_MAIN, SYS_SIDE, SYS_AHEAD */
+  int rows_every_step; /* a head row at every grid step (output.every <= numerics.dt) */
 } continuous;
 
 
@@ -103,9 +104,10 @@ static an_status fields(an_system *s, int i) {
 }
 
 /* Instance i's state into x: t, r_o, q_o, v_o, omega_o, the step count, the
- * last step size (what an_step changes; the fields follow from them), and
- * the head acceleration there (eq. 61, solved here unless cached; the next
- * step's first stage takes it from the cache). */
+ * last step size (what an_step changes; the fields follow from them), the
+ * head acceleration there (eq. 61, solved here unless kept; the next step's
+ * first stage takes it), and for the trajectory's states, when every one is
+ * sampled, the momentum of the head rows. */
 static void save(an_system *s, int i, double *x) {
   const an_model *m = ((continuous *)s)->m;
   an_data *d = ((continuous *)s)->d[i];
@@ -115,11 +117,13 @@ static void save(an_system *s, int i, double *x) {
   x[14] = d->nstep;
   x[15] = d->dt_last;
   const double *acc = NULL;
-  if (!m->cfg.tow.on && (acc = an_acc_cached(wk, d->t, x + 1)) == NULL &&
+  if (!m->cfg.tow.on && (acc = an_memo_get(&wk->acc, d->t, x + 1)) == NULL &&
       an_head_acceleration(m, d) == AN_OK)
-    acc = an_acc_cached(wk, d->t, x + 1);
+    acc = an_memo_get(&wk->acc, d->t, x + 1);
   x[16] = acc != NULL;
   if (acc) memcpy(x + 17, acc, 6 * sizeof(double));
+  x[23] = i == SYS_AHEAD && ((continuous *)s)->rows_every_step;
+  if (x[23] != 0) an_momentum(m, d, x + 24, x + 27);
 }
 
 /* x (from save) into instance i. */
@@ -129,7 +133,8 @@ static void load(an_system *s, int i, const double *x) {
   an_head_unpack(x + 1, d);
   d->nstep = (int)x[14];
   d->dt_last = x[15];
-  if (x[16] != 0) an_acc_store(d->work, d->t, x + 1, x + 17);
+  if (x[16] != 0) an_memo_put(&d->work->acc, d->t, x + 1, x + 17);
+  if (x[23] != 0) an_memo_put(&d->work->mom, d->t, x + 1, x + 24);
   s->t[i] = d->t;
   if (i == SYS_MAIN) s->nstep = d->nstep;
 }
@@ -311,6 +316,7 @@ an_system *an_system_continuous(const an_config *cfg, char *err, size_t n) {
   c->s.ops = &OPS;
   c->s.cfg = &c->m->cfg;
   c->s.adaptive = cfg->numerics.integrator == AN_INT_DOPRI5;
+  c->rows_every_step = cfg->output.every <= cfg->numerics.dt * (1 + 1e-9);
   c->s.closure[0] = c->s.closure[1] = NAN;
   return &c->s;
 }

@@ -41,8 +41,22 @@ void an_warn_numerics(an_warnings *w, const an_config *cfg) {
             "(%.6g s): the motion is not resolved", cfg->numerics.dt, T);
 }
 
+/* The first index k >= j with s[k] >= v (n when none); s ascending. */
+static int first_at_least(const double *s, int j, int n, double v) {
+  int lo = j, hi = n;
+  while (lo < hi) {
+    int mid = lo + (hi - lo) / 2;
+    if (s[mid] < v) lo = mid + 1; else hi = mid;
+  }
+  return lo;
+}
+
 /* Sections through each other: pairs far apart along the body whose centres
- * are closer than their half-thicknesses, or a bend tighter than them. */
+ * are closer than their half-thicknesses, or a bend tighter than them.  The
+ * pairs are met in the order (i, j > i); those that the polyline through the
+ * centres proves apart are skipped: along it, |r_k - r_j| <= s_k - s_j (s
+ * its length from the first centre), so a centre j at d from i keeps every
+ * k with s_k - s_j < d - (b_i + b_max) farther from i than b_i + b_k. */
 void an_warn_contact(an_warnings *w, int n, const double *X, int xs, const double *r,
                      const double *b, const double *c, const double *K, double t) {
   if (K && !(w->seen & AN_WARN_FOLD))
@@ -56,21 +70,40 @@ void an_warn_contact(an_warnings *w, int n, const double *X, int xs, const doubl
       }
     }
   if (w->seen & AN_WARN_CONTACT) return;
+  double sbuf[512], *s = n <= 512 ? sbuf : malloc(sizeof(double) * (size_t)n), bmax = 0;
   for (int i = 0; i < n; i++) {
-    double Xi = X[(size_t)xs * i], bi = b[(size_t)xs * i];
-    for (int j = i + 1; j < n; j++) {
-      double Xj = X[(size_t)xs * j], bj = b[(size_t)xs * j], reach = bi + bj;
-      if (Xj - Xi <= 2 * reach || !(reach > 0)) continue; /* neighbours along the body */
-      double dx = r[3 * i] - r[3 * j], dy = r[3 * i + 1] - r[3 * j + 1],
-             dz = r[3 * i + 2] - r[3 * j + 2];
-      if (dx * dx + dy * dy + dz * dz < reach * reach) {
-        an_warn(w, AN_WARN_CONTACT, "the body passes through itself: the sections at X = "
-                "%.4g m and X = %.4g m are %.3g m apart at t = %.6g s, less than their "
-                "half-thicknesses %.3g m", Xi, Xj, sqrt(dx * dx + dy * dy + dz * dz), t, reach);
-        return;
-      }
+    bmax = fmax(bmax, b[(size_t)xs * i]);
+    if (s && i) {
+      const double *p = r + 3 * (i - 1), *q = r + 3 * i;
+      double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
+      s[i] = s[i - 1] + sqrt(dx * dx + dy * dy + dz * dz);
+    } else if (s) {
+      s[0] = 0;
     }
   }
+  const double slack = s && n > 1 ? 1e-9 * (s[n - 1] + bmax) : 0; /* the roundings of s */
+  for (int i = 0; i < n; i++) {
+    double Xi = X[(size_t)xs * i], bi = b[(size_t)xs * i];
+    for (int j = i + 1; j < n;) {
+      double Xj = X[(size_t)xs * j], bj = b[(size_t)xs * j], reach = bi + bj;
+      if (Xj - Xi <= 2 * reach || !(reach > 0)) { /* neighbours along the body */
+        j++;
+        continue;
+      }
+      double dx = r[3 * i] - r[3 * j], dy = r[3 * i + 1] - r[3 * j + 1],
+             dz = r[3 * i + 2] - r[3 * j + 2], d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 < reach * reach) {
+        an_warn(w, AN_WARN_CONTACT, "the body passes through itself: the sections at X = "
+                "%.4g m and X = %.4g m are %.3g m apart at t = %.6g s, less than their "
+                "half-thicknesses %.3g m", Xi, Xj, sqrt(d2), t, reach);
+        if (s != sbuf) free(s);
+        return;
+      }
+      double gap = sqrt(d2) - (bi + bmax) - slack;
+      j = s && gap > 0 ? first_at_least(s, j + 1, n, s[j] + gap) : j + 1;
+    }
+  }
+  if (s != sbuf) free(s);
 }
 
 /* Release the lines. */
