@@ -141,7 +141,7 @@ static void test_failures(void **state) {
 }
 
 /* A stop raised during a two-thread run: interrupted at the last step the
- * trajectory's thread had made (at most 64 past 0.5 s), every row up to it
+ * trajectory's thread had made (at most 256 past 0.5 s), every row up to it
  * that of the whole run. */
 static void test_stop(void **state) {
   (void)state;
@@ -157,7 +157,7 @@ static void test_stop(void **state) {
   char want[80];
   snprintf(want, sizeof want, "interrupted by SIGINT at t = %.9g s", s2.t);
   assert_string_equal(s2.status, want);
-  assert_true(s2.t >= 0.5 && s2.t <= 0.5 + 65 * c.numerics.dt);
+  assert_true(s2.t >= 0.5 && s2.t <= 0.5 + 257 * c.numerics.dt);
   int nr, nc;
   const double *h = an_sink_memory_table(k2, AN_TAB_HEAD, &nr, &nc, NULL);
   assert_true(h[(size_t)(nr - 1) * nc] == s2.t); /* the last row is the last step */
