@@ -325,6 +325,7 @@ int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
   sys_rows per;
   L.sys->ops->layout(L.sys, &lay, &per);
   count_rows(&L.sch, &per, &lay);
+  L.sys->rows = sink != NULL;
   /* the trajectory starts now, while the sink gets ready (NULL: on this thread) */
   if (L.pipe && an_pipe_go(L.pipe, L.sys)) L.pipe = NULL;
   if (sink && (sink->begin(sink, &lay, L.c, err, errlen) ||

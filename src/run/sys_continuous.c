@@ -107,7 +107,7 @@ static an_status fields(an_system *s, int i) {
  * last step size (what an_step changes; the fields follow from them), the
  * head acceleration there (eq. 61, solved here unless kept; the next step's
  * first stage takes it), and for the trajectory's states, when every one is
- * sampled, the momentum of the head rows. */
+ * a head row (into a sink), the momentum of that row. */
 static void save(an_system *s, int i, double *x) {
   const an_model *m = ((continuous *)s)->m;
   an_data *d = ((continuous *)s)->d[i];
@@ -122,7 +122,7 @@ static void save(an_system *s, int i, double *x) {
     acc = an_memo_get(&wk->acc, d->t, x + 1);
   x[16] = acc != NULL;
   if (acc) memcpy(x + 17, acc, 6 * sizeof(double));
-  x[23] = i == SYS_AHEAD && ((continuous *)s)->rows_every_step;
+  x[23] = i == SYS_AHEAD && s->rows && ((continuous *)s)->rows_every_step;
   if (x[23] != 0) an_momentum(m, d, x + 24, x + 27);
 }
 

@@ -63,6 +63,7 @@ struct an_system {
   double closure[2];    /* main instance: |n(L)|/max|n|, |M(L)|/max|M| (NAN: none) */
   double *row;          /* scratch for the rows */
   int adaptive;         /* dopri5: steps land on the output times themselves */
+  int rows;             /* the loop writes rows (it has a sink) */
 };
 
 /* End of grid step k of the fixed-step loop: k dt, the last one clipped to T. */
