@@ -212,6 +212,7 @@ static int cmd_run(int argc, char **argv) {
     free(sets);
     return 2;
   }
+  if (threads >= 2) an_run_prestart(); /* it starts while the configuration is read */
   char gp_err[256];
   if (plot && plot_check_gnuplot(gp_err, sizeof gp_err)) { /* before anything is written */
     fprintf(stderr, "anguilla run: --plot: %s\n", gp_err);
@@ -283,7 +284,7 @@ int main(int argc, char **argv) {
     return 0;
   }
   if (!strcmp(argv[1], "run")) {
-    app_heap_reserve(RUN_HEAP_BYTES);
+    app_heap_reserve(RUN_HEAP_BYTES); /* before malloc's first block */
     return cmd_run(argc - 2, argv + 2);
   }
   if (!strcmp(argv[1], "plot")) return plot_command(argc - 2, argv + 2);

@@ -65,6 +65,12 @@ typedef struct an_run_summary {
   double wall_seconds, real_time_factor;
 } an_run_summary;
 
+/* Start the second thread of the next an_run on two threads now, before its
+ * configuration is read (the command line does): on a virtual machine a new
+ * thread starts 0.1 to 2 ms late.  It waits, spinning for up to 5 ms, then
+ * sleeping; the next an_run takes it, or ends it when it runs on one thread. */
+void an_run_prestart(void);
+
 /* Release what a summary owns (its warnings). */
 void an_run_summary_free(an_run_summary *s);
 /* Write s as summary.json (with wall_seconds when with_wall); 0 or -1. */

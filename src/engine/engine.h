@@ -31,6 +31,20 @@ struct an_shape {
 /* Components of an_shape.S, each an array of npoint values. */
 enum { AN_S_Q = 0, AN_S_P = 9, AN_S_W = 12, AN_S_U = 15, AN_S_A = 18, AN_S_G = 21, AN_S_GM = 24,
        AN_S_N = 27 };
+/* The restrict column pointers of a shape's S (npoint P) for the kernels
+ * that loop over points: Q00..Q22 (AN_SHAPE_Q), and r_e, w, u (section
+ * frame) PX..UZ too (AN_SHAPE_COLUMNS). */
+#define AN_SHAPE_Q(S, P)                                                                      \
+  const double *restrict Q00 = (S), *restrict Q01 = (S) + (size_t)(P);                       \
+  const double *restrict Q02 = (S) + 2 * (size_t)(P), *restrict Q10 = (S) + 3 * (size_t)(P); \
+  const double *restrict Q11 = (S) + 4 * (size_t)(P), *restrict Q12 = (S) + 5 * (size_t)(P); \
+  const double *restrict Q20 = (S) + 6 * (size_t)(P), *restrict Q21 = (S) + 7 * (size_t)(P); \
+  const double *restrict Q22 = (S) + 8 * (size_t)(P)
+#define AN_SHAPE_COLUMNS(S, P)                                                                \
+  AN_SHAPE_Q(S, P);                                                                           \
+  const double *restrict PX = (S) + (size_t)AN_S_P * (P), *restrict PY = PX + (P), *restrict PZ = PY + (P); \
+  const double *restrict WX = (S) + (size_t)AN_S_W * (P), *restrict WY = WX + (P), *restrict WZ = WY + (P); \
+  const double *restrict UX = (S) + (size_t)AN_S_U * (P), *restrict UY = UX + (P), *restrict UZ = UY + (P)
 /* Components of an_model's per-point constants (SoA copy, private). */
 enum { AN_C_W = 0, AN_C_RA, AN_C_J1, AN_C_J2, AN_C_J3, AN_C_LD1, AN_C_LD2, AN_C_LD3,
        AN_C_AD1, AN_C_LM2, AN_C_LM3, AN_C_AM1, AN_C_N };
@@ -92,6 +106,7 @@ typedef struct an_work {
   double *nd;             /* npoint x 3: n' (head frame), eq. 63 */
   double *tau;            /* npoint x 3: torque density without -t1 x n, eq. 64 */
   double *np, *Cp;        /* npoint x 3: n and C = R M along X (head frame) */
+  double *sums;           /* 6 x npoint: the integrands of the momentum and the power (SoA) */
   double h_next;          /* dopri5: the step size proposed for the next step */
   /* values at one state, key = t, r_o, q_o, v_o, omega_o to the bit
    * (an_memo_get): the head acceleration of eq. 61 (F_o), which the fields
@@ -123,7 +138,8 @@ typedef struct an_work {
   ARR(d->work, K, 3 * P) ARR(d->work, Kd, 3 * P) ARR(d->work, Kdd, 3 * P) ARR(d->work, tr, 9 * P) \
   ARR(d->work, kt, 9 * P) ARR(d->work, gt, 9 * P) ARR(d->work, out, 6 * P) ARR(d->work, om, 9 * 2 * N)           \
   ARR(d->work, ej, 15 * 2 * N) ARR(d->work, ii, 21 * P) ARR(d->work, hsoa, 15 * P)       \
-  ARR(d->work, nd, 3 * P) ARR(d->work, tau, 3 * P) ARR(d->work, np, 3 * P) ARR(d->work, Cp, 3 * P)
+  ARR(d->work, nd, 3 * P) ARR(d->work, tau, 3 * P) ARR(d->work, np, 3 * P) ARR(d->work, Cp, 3 * P) \
+  ARR(d->work, sums, 6 * P)
 _Static_assert(AN_NCACHE == 4, "AN_WORK_ARRAYS lists AN_NCACHE shapes");
 
 /* The data object's one block: its fields, then its workspace. */

@@ -139,6 +139,24 @@ static void wake(const an_model *m, const struct an_shape *s, const an_headvel *
   d->wake_power = -V1 * v[6];
 }
 
+/* The weighted power density of the actuators at every point, W M . Kdot_d
+ * (M = Q^T C, C and Kdot_d point by point, n x 3) into out: vectorised. */
+static AN_HOT void power_densities(const an_model *restrict m, const struct an_shape *restrict s,
+                                   const double *restrict Cp, const double *restrict Kd,
+                                   double *restrict out) {
+  const int P = m->npoint;
+  const double *restrict S = s->S, *restrict CW = m->priv->pc + (size_t)AN_C_W * P;
+  AN_SHAPE_Q(S, P);
+#pragma GCC ivdep
+  for (int p = 0; p < P; p++) {
+    const double c0 = Cp[3 * p], c1 = Cp[3 * p + 1], c2 = Cp[3 * p + 2];
+    const double M0 = Q00[p] * c0 + Q10[p] * c1 + Q20[p] * c2;
+    const double M1 = Q01[p] * c0 + Q11[p] * c1 + Q21[p] * c2;
+    const double M2 = Q02[p] * c0 + Q12[p] * c1 + Q22[p] * c2;
+    out[p] = CW[p] * (M0 * Kd[3 * p] + M1 * Kd[3 * p + 1] + M2 * Kd[3 * p + 2]);
+  }
+}
+
 /* Both space loops at the current state: kinematic fields (earth frame), n and
  * M (section frame) with their X-derivatives, and the tail residuals; towed,
  * the head's acceleration is 0 and d->tow the wrench that keeps it so. */
@@ -226,12 +244,8 @@ an_status an_fields_except_orientation(const an_model *m, an_data *d) {
       pw += m->W[p] * (an_dot(ns, Gd) + an_dot(Ms, wk->Kd + 3 * p));
     }
   } else {
-    for (int p = 0; p < P; p++) {
-      double Q[9], Ms[3];
-      an_shape_point(s, P, p, Q, NULL, NULL, NULL, NULL, NULL);
-      an_mulvT(Q, wk->Cp + 3 * p, Ms);
-      pw += m->W[p] * an_dot(Ms, wk->Kd + 3 * p);
-    }
+    power_densities(m, s, wk->Cp, wk->Kd, wk->sums);
+    pw = an_sum4(wk->sums, P);
   }
   d->power = pw;
   wake(m, s, &hv, R, d);
@@ -240,6 +254,57 @@ an_status an_fields_except_orientation(const an_model *m, an_data *d) {
   d->closure_torque = Mmax > 0 ? an_norm(d->M + 3 * e) / Mmax : 0;
   int ok = an_finite(d->n, 3 * m->nnode) && an_finite(d->M, 3 * m->nnode);
   return d->status = ok ? AN_OK : AN_ERR_NAN;
+}
+
+/* The weighted momentum densities at every point (head frame, SoA 6 x
+ * npoint): W rho A rdot and W (r x rho A rdot + Q rho J Q^T omega), with
+ * r, w, u the shape's (x_h = Q x_s), rdot = v_o + omega_o x r + u and omega =
+ * omega_o + w (eqs. 50-51).  One pass over arrays, no calls: vectorised. */
+static AN_HOT void momentum_densities(const an_model *restrict m, const struct an_shape *restrict s,
+                                      const an_headvel *hv, double *restrict out) {
+  const int P = m->npoint;
+  const double *restrict S = s->S, *restrict C = m->priv->pc;
+  const double v0 = hv->v[0], v1 = hv->v[1], v2 = hv->v[2];
+  const double w0 = hv->w[0], w1 = hv->w[1], w2 = hv->w[2];
+  AN_SHAPE_COLUMNS(S, P);
+  const double *restrict CW = C + (size_t)AN_C_W * P, *restrict CRA = C + (size_t)AN_C_RA * P;
+  const double *restrict CJ1 = C + (size_t)AN_C_J1 * P, *restrict CJ2 = C + (size_t)AN_C_J2 * P;
+  const double *restrict CJ3 = C + (size_t)AN_C_J3 * P;
+  double *restrict O0 = out, *restrict O1 = out + P, *restrict O2 = out + 2 * (size_t)P;
+  double *restrict O3 = out + 3 * (size_t)P, *restrict O4 = out + 4 * (size_t)P;
+  double *restrict O5 = out + 5 * (size_t)P;
+#pragma GCC ivdep
+  for (int p = 0; p < P; p++) {
+    const double q00 = Q00[p], q01 = Q01[p], q02 = Q02[p];
+    const double q10 = Q10[p], q11 = Q11[p], q12 = Q12[p];
+    const double q20 = Q20[p], q21 = Q21[p], q22 = Q22[p];
+    /* r, w, u in the head frame: Q x_s */
+    const double rx = q00 * PX[p] + q01 * PY[p] + q02 * PZ[p];
+    const double ry = q10 * PX[p] + q11 * PY[p] + q12 * PZ[p];
+    const double rz = q20 * PX[p] + q21 * PY[p] + q22 * PZ[p];
+    const double sx = q00 * WX[p] + q01 * WY[p] + q02 * WZ[p];
+    const double sy = q10 * WX[p] + q11 * WY[p] + q12 * WZ[p];
+    const double sz = q20 * WX[p] + q21 * WY[p] + q22 * WZ[p];
+    const double ux = q00 * UX[p] + q01 * UY[p] + q02 * UZ[p];
+    const double uy = q10 * UX[p] + q11 * UY[p] + q12 * UZ[p];
+    const double uz = q20 * UX[p] + q21 * UY[p] + q22 * UZ[p];
+    const double rA = CRA[p], W = CW[p];
+    /* rho A rdot, rdot = v_o + omega_o x r + u */
+    const double dx = rA * (v0 + (w1 * rz - w2 * ry) + ux);
+    const double dy = rA * (v1 + (w2 * rx - w0 * rz) + uy);
+    const double dz = rA * (v2 + (w0 * ry - w1 * rx) + uz);
+    /* Q rho J Q^T omega, omega = omega_o + w */
+    const double ox = w0 + sx, oy = w1 + sy, oz = w2 + sz;
+    const double a0 = CJ1[p] * (q00 * ox + q10 * oy + q20 * oz);
+    const double a1 = CJ2[p] * (q01 * ox + q11 * oy + q21 * oz);
+    const double a2 = CJ3[p] * (q02 * ox + q12 * oy + q22 * oz);
+    O0[p] = W * dx;
+    O1[p] = W * dy;
+    O2[p] = W * dz;
+    O3[p] = W * ((ry * dz - rz * dy) + (q00 * a0 + q01 * a1 + q02 * a2));
+    O4[p] = W * ((rz * dx - rx * dz) + (q10 * a0 + q11 * a1 + q12 * a2));
+    O5[p] = W * ((rx * dy - ry * dx) + (q20 * a0 + q21 * a1 + q22 * a2));
+  }
 }
 
 /* P = int rho A rdot dX and H = int (r x rho A rdot + rho I omega) dX (about
@@ -255,22 +320,12 @@ void an_momentum(const an_model *m, an_data *d, double P[3], double H[3]) {
     return;
   }
   const struct an_shape *s = current_y(m, d, R, &hv, y);
-  double Ph[3] = {0, 0, 0}, Hh[3] = {0, 0, 0};
-  for (int p = 0; p < m->npoint; p++) {
-    double Q[9], r[3], sw[3], su[3];
-    an_shape_point(s, m->npoint, p, Q, r, sw, su, NULL, NULL);
-    double om[3], rd[3], wr[3], rf[3], Ws[3], JW[3], Jw[3];
-    for (int k = 0; k < 3; k++) om[k] = hv.w[k] + sw[k];
-    an_cross(hv.w, r, wr);
-    for (int k = 0; k < 3; k++) rd[k] = m->rhoA[p] * (hv.v[k] + wr[k] + su[k]);
-    an_cross(r, rd, rf);
-    an_mulvT(Q, om, Ws);
-    for (int k = 0; k < 3; k++) JW[k] = m->rhoJ[3 * p + k] * Ws[k];
-    an_mulv(Q, JW, Jw);
-    for (int k = 0; k < 3; k++) {
-      Ph[k] += m->W[p] * rd[k];
-      Hh[k] += m->W[p] * (rf[k] + Jw[k]);
-    }
+  double *dens = d->work->sums, Ph[3], Hh[3];
+  momentum_densities(m, s, &hv, dens);
+  const int np = m->npoint;
+  for (int k = 0; k < 3; k++) {
+    Ph[k] = an_sum4(dens + (size_t)k * np, np);
+    Hh[k] = an_sum4(dens + (size_t)(3 + k) * np, np);
   }
   /* H_O = r_o x P + R_o H_{O_o} */
   an_mulv(R, Ph, P);

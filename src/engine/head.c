@@ -33,12 +33,7 @@ densities(const an_model *restrict m, const struct an_shape *restrict s, const a
   const double b0 = with_acc ? acc[3] : 0, b1 = with_acc ? acc[4] : 0, b2 = with_acc ? acc[5] : 0;
 #define SV(k) (S + (size_t)(k) * P)
 #define CV(k) (C + (size_t)(k) * P)
-  const double *restrict Q00 = SV(0), *restrict Q01 = SV(1), *restrict Q02 = SV(2);
-  const double *restrict Q10 = SV(3), *restrict Q11 = SV(4), *restrict Q12 = SV(5);
-  const double *restrict Q20 = SV(6), *restrict Q21 = SV(7), *restrict Q22 = SV(8);
-  const double *restrict PX = SV(AN_S_P), *restrict PY = SV(AN_S_P + 1), *restrict PZ = SV(AN_S_P + 2);
-  const double *restrict WX = SV(AN_S_W), *restrict WY = SV(AN_S_W + 1), *restrict WZ = SV(AN_S_W + 2);
-  const double *restrict UX = SV(AN_S_U), *restrict UY = SV(AN_S_U + 1), *restrict UZ = SV(AN_S_U + 2);
+  AN_SHAPE_COLUMNS(S, P);
   const double *restrict AX = SV(AN_S_A), *restrict AY = SV(AN_S_A + 1), *restrict AZ = SV(AN_S_A + 2);
   const double *restrict GX = SV(AN_S_G), *restrict GY = SV(AN_S_G + 1), *restrict GZ = SV(AN_S_G + 2);
   const double *restrict CW = CV(AN_C_W), *restrict CRA = CV(AN_C_RA);

@@ -161,11 +161,13 @@ int an_pipe_possible(const an_config *c) {
          c->gait.type != AN_GAIT_USER && c->numerics.dt > 0;
 }
 
-/* Start the trajectory's thread, which waits for its system (an_pipe_go). */
-an_pipe *an_pipe_spawn(volatile sig_atomic_t *stop) {
+/* A thread started ahead of the next run (an_run_prestart), not yet claimed. */
+static an_pipe *_Atomic prestarted;
+
+/* A new trajectory's thread, waiting for its system. */
+static an_pipe *pipe_new(void) {
   an_pipe *p = calloc(1, sizeof *p);
   if (!p) return NULL;
-  p->stop = stop;
   if (pthread_mutex_init(&p->mu, NULL)) {
     free(p);
     return NULL;
@@ -188,6 +190,25 @@ an_pipe *an_pipe_spawn(volatile sig_atomic_t *stop) {
     return NULL;
   }
   return p;
+}
+
+/* Start the trajectory's thread, which waits for its system (an_pipe_go):
+ * the one started ahead, if any. */
+an_pipe *an_pipe_spawn(volatile sig_atomic_t *stop) {
+  an_pipe *p = atomic_exchange(&prestarted, NULL);
+  if (!p) p = pipe_new();
+  if (p) p->stop = stop; /* read by the thread after an_pipe_go */
+  return p;
+}
+
+/* The thread started ahead, if any, ended (a run that does not use it). */
+void an_pipe_drop_prestarted(void) { an_pipe_end(atomic_exchange(&prestarted, NULL)); }
+
+/* Start the next run's second thread now (an_run_options.threads 2). */
+void an_run_prestart(void) {
+  if (atomic_load(&prestarted)) return;
+  an_pipe *p = pipe_new(), *none = NULL;
+  if (p && !atomic_compare_exchange_strong(&prestarted, &none, p)) an_pipe_end(p);
 }
 
 /* Whether the next entry is there (the loop's thread would not wait for it). */

@@ -25,9 +25,12 @@ int an_pipe_possible(const an_config *c);
 
 /* Start the trajectory's thread, watching stop (may be NULL), before the
  * system is built: it starts on another processor meanwhile (a new thread
- * starts 0.1 to 1 ms late on a virtual machine) and waits, spinning, for
- * an_pipe_go.  NULL when out of memory or no thread. */
+ * starts 0.1 to 2 ms late on a virtual machine) and waits, spinning, for
+ * an_pipe_go; the one an_run_prestart started, if any.  NULL when out of
+ * memory or no thread. */
 an_pipe *an_pipe_spawn(volatile sig_atomic_t *stop);
+/* End the thread an_run_prestart started, if a run did not take it. */
+void an_pipe_drop_prestarted(void);
 /* Hand system s to p's thread: it steps from the main instance's state
  * (t = 0); -1 (p ended) when it cannot.  The first state it hands over is
  * that initial state (take it before the first fields: the thread computes

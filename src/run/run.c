@@ -298,6 +298,7 @@ int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
   loop L = {0};
   /* two threads: the trajectory's starts now, while the system is built */
   if (opt && opt->threads >= 2 && an_pipe_possible(cfg)) L.pipe = an_pipe_spawn(opt->stop);
+  else an_pipe_drop_prestarted();
   L.sys = cfg->body.discretization ? an_system_chain(cfg, err, errlen)
                                    : an_system_continuous(cfg, err, errlen);
   if (!L.sys) {
