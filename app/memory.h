@@ -4,7 +4,8 @@
 
 #include <stddef.h>
 
-/* The next `bytes` of malloc's heap on 2 MB pages, faulted in now (anguilla run). */
+/* The next `bytes` of malloc's heap on 2 MB pages, faulted in now (anguilla
+ * run); before malloc's first block (it starts the heap on a 2 MB boundary). */
 void app_heap_reserve(size_t bytes);
 
 #endif

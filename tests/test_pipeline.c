@@ -145,7 +145,7 @@ static void test_failures(void **state) {
  * that of the whole run. */
 static void test_stop(void **state) {
   (void)state;
-  an_config c = example("propulsion", 3, 0, NULL);
+  an_config c = example("propulsion", 8, 0, NULL); /* 400 steps: more than the ring holds past 0.5 s */
   volatile sig_atomic_t stop = 0;
   an_run_options opt = {.stop = &stop, .progress = tu_stop_at_half, .progress_user = (void *)&stop};
   an_run_summary sw, s2;
@@ -179,6 +179,33 @@ static void test_not_applicable(void **state) {
   char *dp[] = {"numerics.integrator=dopri5"};
   c = example("propulsion", 1, 1, dp);
   assert_int_equal(compare(&c, "dopri5"), 0);
+  an_config_free(&c);
+}
+
+/* A second thread started ahead (an_run_prestart, as the command line
+ * does): the next two-thread run takes it and gives the bits of one thread;
+ * a one-thread run ends it unused; twice in a row starts one; a run stopped
+ * before its first step, then a run on it again. */
+static void test_prestart(void **state) {
+  (void)state;
+  an_config c = example("spiral", 2, 0, NULL);
+  an_run_prestart();
+  an_run_prestart(); /* one thread waits, not two */
+  assert_int_equal(compare(&c, "prestarted"), 0);
+  an_run_prestart();
+  an_run_summary s;
+  int rc;
+  an_sink_free(run_on(&c, 1, NULL, &s, &rc)); /* one thread: the waiting one is ended */
+  assert_int_equal(rc, 0);
+  an_run_summary_free(&s);
+  an_run_prestart();
+  volatile sig_atomic_t stop = SIGINT;
+  an_run_options o = {.stop = &stop};
+  an_sink_free(run_on(&c, 2, &o, &s, &rc)); /* stopped before the first step */
+  assert_int_equal(rc, 1);
+  assert_true(s.t == 0);
+  an_run_summary_free(&s);
+  assert_int_equal(compare(&c, "after a stop"), 0);
   an_config_free(&c);
 }
 
@@ -229,6 +256,7 @@ int main(void) {
       cmocka_unit_test(test_examples),     cmocka_unit_test(test_off_grid_and_towed),
       cmocka_unit_test(test_failures),     cmocka_unit_test(test_stop),
       cmocka_unit_test(test_not_applicable), cmocka_unit_test(test_first_stage_reuse),
+      cmocka_unit_test(test_prestart),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
