@@ -2,6 +2,7 @@
  * sink, the output schedule that never moves the trajectory, the side steps
  * that reach an output time off the grid, the same loop for the chain. */
 #define _XOPEN_SOURCE 700
+#include <float.h>
 #include <math.h>
 
 #include "system.h" /* an_warn_contact */
@@ -344,6 +345,27 @@ static void test_contact_pruned(void **state) {
   assert_true(found > 300 && found < 2700);
 }
 
+/* The finite check (its integer test of the exponent bits): NaN of either
+ * sign, +Inf and -Inf anywhere in 1 to 40 values are caught; the largest,
+ * the smallest subnormal, -0 and ordinary values pass. */
+static void test_finite_check(void **state) {
+  (void)state;
+  const double good[] = {0.0, -0.0, 1.0, -3.5, DBL_MAX, -DBL_MAX, 4.9e-324, DBL_MIN, 1e300};
+  const double bad[] = {NAN, -NAN, INFINITY, -INFINITY};
+  double x[40];
+  for (int n = 1; n <= 40; n++) {
+    for (int i = 0; i < n; i++) x[i] = good[(i * 7 + n) % 9];
+    assert_true(an_all_finite(x, (size_t)n));
+    for (int j = 0; j < n; j++)
+      for (int b = 0; b < 4; b++) {
+        double keep = x[j];
+        x[j] = bad[b];
+        if (an_all_finite(x, (size_t)n)) fail_msg("n = %d: %g at %d passed", n, bad[b], j);
+        x[j] = keep;
+      }
+  }
+}
+
 /* Bad input does not start: exit 2 and a message, the sink never begun. */
 static void test_bad_input(void **state) {
   (void)state;
@@ -366,6 +388,7 @@ int main(void) {
       cmocka_unit_test(test_stop_flag),    cmocka_unit_test(test_chain_tables),
       cmocka_unit_test(test_chain_dopri5), cmocka_unit_test(test_bad_input),
       cmocka_unit_test(test_expected_rows), cmocka_unit_test(test_contact_pruned),
+      cmocka_unit_test(test_finite_check),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

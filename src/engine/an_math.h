@@ -4,6 +4,8 @@
 #define AN_MATH_H
 
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
 /* A hot kernel: on x86-64 with GCC, an AVX2 copy beside the portable one,
  * chosen when the program loads (ifunc; docs/performance.md "Portable
@@ -82,11 +84,17 @@ static inline double an_sum4(const double *x, int n) {
   return (a + b) + (c + d);
 }
 
-/* all finite? */
-static inline int an_finite(const double *x, int n) {
-  for (int i = 0; i < n; i++)
-    if (!isfinite(x[i])) return 0;
-  return 1;
+/* all finite? (no value's exponent field all ones, NaN or Inf: one pass
+ * of integer tests without a branch, which the compiler vectorises) */
+static inline int an_finite(const double *x, size_t n) {
+  const uint64_t e = 0x7ff0000000000000ULL;
+  uint64_t bad = 0;
+  for (size_t i = 0; i < n; i++) {
+    uint64_t b;
+    memcpy(&b, x + i, sizeof b);
+    bad |= (b & e) == e;
+  }
+  return !bad;
 }
 
 /* so3.c */
