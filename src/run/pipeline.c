@@ -33,6 +33,7 @@ struct an_pipe {
   _Atomic long long tail; /* entries taken (the loop's thread writes it) */
   _Atomic int quit;       /* the loop is done: the trajectory stops */
   _Atomic int go;         /* sys is set: the trajectory starts */
+  _Atomic int orphan;     /* dropped unused: the thread releases p itself */
   an_sink *_Atomic sink;  /* begun: its work ahead, once the trajectory is made */
   _Atomic int sleepers;   /* threads waiting on cv */
   pthread_mutex_t mu;
@@ -109,7 +110,16 @@ static int put(an_pipe *p, const entry *e) {
 static void *trajectory(void *arg) {
   an_pipe *p = arg;
   wait_spin(p, can_go, GO_SPIN_NS);
-  if (atomic_load(&p->quit)) return NULL;
+  if (atomic_load(&p->quit)) {
+    if (atomic_load(&p->orphan)) { /* detached: nobody joins it */
+      pthread_mutex_lock(&p->mu);   /* the dropper is done with p */
+      pthread_mutex_unlock(&p->mu);
+      pthread_cond_destroy(&p->cv);
+      pthread_mutex_destroy(&p->mu);
+      free(p);
+    }
+    return NULL;
+  }
   an_system *s = p->sys;
   double T = s->cfg->numerics.t_end, dt = s->cfg->numerics.dt;
   entry e0 = {PIPE_STATE, AN_OK, {0}}; /* the initial state first: its shape computed here */
@@ -201,8 +211,19 @@ an_pipe *an_pipe_spawn(volatile sig_atomic_t *stop) {
   return p;
 }
 
-/* The thread started ahead, if any, ended (a run that does not use it). */
-void an_pipe_drop_prestarted(void) { an_pipe_end(atomic_exchange(&prestarted, NULL)); }
+/* The thread started ahead, if any, told to end (a run that does not use
+ * it), without waiting for it: it may not have started yet. */
+void an_pipe_drop_prestarted(void) {
+  an_pipe *p = atomic_exchange(&prestarted, NULL);
+  if (!p) return;
+  pthread_t t = p->thread;
+  pthread_mutex_lock(&p->mu); /* p is the thread's once this is unlocked */
+  atomic_store(&p->orphan, 1);
+  atomic_store(&p->quit, 1);
+  pthread_cond_broadcast(&p->cv);
+  pthread_mutex_unlock(&p->mu);
+  pthread_detach(t);
+}
 
 /* Start the next run's second thread now (an_run_options.threads 2). */
 void an_run_prestart(void) {
