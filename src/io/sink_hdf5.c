@@ -32,7 +32,8 @@ static struct {
   int state;                        /* 0 not tried, 1 loaded, -1 not found */
   char why[300];
 } h5;
-static pthread_once_t h5_once = PTHREAD_ONCE_INIT;
+static pthread_once_t h5_once = PTHREAD_ONCE_INIT, h5_open_once = PTHREAD_ONCE_INIT;
+static int h5_open_rc; /* H5open's outcome (h5_open) */
 /* one thread in libhdf5 at a time (Debian's serial build is not thread-safe) */
 static pthread_mutex_t h5_lock = PTHREAD_MUTEX_INITIALIZER;
 
@@ -49,13 +50,16 @@ static int h5_init(void) {
   return 0;
 }
 
+/* libhdf5 started (h5_init, once). */
+static void h5_open(void) { h5_open_rc = h5_init(); }
+
 /* libhdf5: the program's (an_h5_linked), else dlopen'ed (the soname the
- * build found, then the usual ones) and what the sink uses resolved. */
+ * build found, then the usual ones) and what the sink uses resolved; not
+ * yet started (h5_ready). */
 static void h5_load(void) {
   if (&an_h5_linked) {
     h5.f = an_h5_linked;
-    h5.state = h5_init() ? -1 : 1;
-    if (h5.state < 0) snprintf(h5.why, sizeof h5.why, "output.format: hdf5: H5open failed");
+    h5.state = 1;
     return;
   }
   const char *names[] = {AN_HDF5_SONAME, "libhdf5_serial.so.103", "libhdf5.so.103",
@@ -75,7 +79,7 @@ static void h5_load(void) {
 #undef H5_RESOLVE
   bad |= !(h5.f.c_s1 = dlsym(lib, "H5T_C_S1_g")) || !(h5.f.f64le = dlsym(lib, "H5T_IEEE_F64LE_g")) ||
          !(h5.f.native_double = dlsym(lib, "H5T_NATIVE_DOUBLE_g"));
-  if (bad || h5_init()) {
+  if (bad) {
     snprintf(h5.why, sizeof h5.why, "output.format: hdf5: %s lacks a function anguilla needs",
              AN_HDF5_SONAME);
     h5.state = -1;
@@ -84,11 +88,21 @@ static void h5_load(void) {
   h5.state = 1;
 }
 
-/* Load libhdf5 once; 0, or -1 with why in err. */
-static int h5_ready(char *err, size_t errlen) {
+/* libhdf5 there (loaded once); 0, or -1 with why in err. */
+static int h5_found(char *err, size_t errlen) {
   pthread_once(&h5_once, h5_load);
   if (h5.state == 1) return 0;
   snprintf(err, errlen, "%s", h5.why);
+  return -1;
+}
+
+/* libhdf5 there and started (H5open, once: 1 ms, which a run does in its
+ * first slice of work ahead); 0, or -1 with why in err. */
+static int h5_ready(char *err, size_t errlen) {
+  if (h5_found(err, errlen)) return -1;
+  pthread_once(&h5_open_once, h5_open);
+  if (!h5_open_rc) return 0;
+  snprintf(err, errlen, "output.format: hdf5: H5open failed");
   return -1;
 }
 
@@ -272,6 +286,10 @@ static int ahead_slice(hdf5_sink *o) {
   if (o->ahead < 0 || o->ahead == 2) return 0;
   if (o->ahead == 0) {
     char tmp[4200], fin[4200];
+    if (h5_ready(tmp, sizeof tmp)) { /* end reports it */
+      o->ahead = -1;
+      return 0;
+    }
     file_names(o, tmp, fin, sizeof tmp);
     h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported by end, one line */
     for (int k = 0; k < AN_NTAB; k++) o->group[k] = -1;
@@ -374,7 +392,7 @@ static int h5_idle(an_sink *s) {
 static int h5_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
                     size_t errlen) {
   hdf5_sink *o = (hdf5_sink *)s;
-  if (h5_ready(err, errlen)) return -1; /* before anything is made */
+  if (h5_found(err, errlen)) return -1; /* before anything is made; started ahead */
   if ((o->lock = an_outdir_lock(o->dir, err, errlen)) < 0) return -1;
   free(o->config);
   if (!(o->config = an_config_yaml(cfg))) {
@@ -396,6 +414,7 @@ static int h5_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
 /* Write run.h5 under its temporary name, then rename it into place. */
 static int h5_write(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
   hdf5_sink *o = (hdf5_sink *)s;
+  if (h5_ready(err, errlen)) return -1;
   char tmp[4200], fin[4200];
   file_names(o, tmp, fin, sizeof tmp);
   char *json = an_run_summary_json(sum, 1);
