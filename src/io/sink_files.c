@@ -6,9 +6,14 @@
  * locked (flock) for the run; every file is written under a hidden temporary
  * name, .NAME.tmp, and renamed into place at the end.  After a write error
  * the temporary files are removed and what the directory held before is
- * left as it was. */
+ * left as it was.  The CSV rows are kept as numbers and formatted in
+ * batches (drain): by whichever thread has time (an_sink.idle: the run
+ * loop's while it waits, the trajectory's once it is done), by rows when
+ * PENDING_MAX numbers wait, and by end; in order, one batch at a time. */
 #include <errno.h>
 #include <fcntl.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,14 +28,26 @@
 
 enum { F_CONFIG = AN_NTAB, F_SUMMARY, F_N };
 
+#define PENDING_MAX (1 << 16) /* numbers waiting before rows formats them itself */
+
+/* Numbers of one table waiting to be formatted, row after row. */
+typedef struct {
+  double *v;
+  size_t n, cap;
+} pending;
+
 typedef struct {
   an_sink base;
   char dir[4096];
   int lock;              /* the directory, flock'ed; -1 when not held */
   FILE *f[F_N];
   int ncol[AN_NTAB];
-  int failed;            /* a write failed: err holds why */
+  _Atomic int failed;    /* a write failed: why says why (written before) */
   char why[4400];
+  pending wait[AN_NTAB], batch[AN_NTAB]; /* rows added (under mu); the batch a drain formats */
+  _Atomic size_t nwait;  /* numbers waiting, all tables */
+  pthread_mutex_t mu;    /* wait */
+  pthread_mutex_t drain; /* one drain at a time: batch, the CSV files */
 } files_sink;
 
 /* Name of file k in the directory. */
@@ -173,21 +190,11 @@ static int files_begin(an_sink *s, const an_run_layout *lay, const an_config *cf
   return 0;
 }
 
-/* Rows as CSV, each number in its shortest digits that read back to the same
- * double (numfmt.c), a row at a time. */
-static int files_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
-                      size_t errlen) {
-  files_sink *o = (files_sink *)s;
-  FILE *f = o->f[k];
-  if (o->failed || !f) goto bad;
-  errno = 0;
-  if (k == AN_TAB_FRAMES) {
-    frames_rows(f, nrow, o->ncol[k], v);
-    nrow = 0;
-  }
+/* nrow rows of nc numbers as CSV into f, each number in its shortest digits
+ * that read back to the same double (numfmt.c). */
+static void csv_rows(FILE *f, size_t nrow, int nc, const double *v) {
   char line[33 * 256];
-  int nc = o->ncol[k];
-  for (int i = 0; i < nrow; i++, v += nc) {
+  for (size_t i = 0; i < nrow; i++, v += nc) {
     size_t len = 0;
     for (int j = 0; j < nc; j++) {
       if (len + 33 > sizeof line) {
@@ -199,16 +206,88 @@ static int files_rows(an_sink *s, an_table k, int nrow, const double *v, char *e
     }
     fwrite(line, 1, len, f);
   }
-  if (ferror(f)) write_failed(o, k);
-  if (!o->failed) return 0;
+}
+
+/* Format every row waiting, in order; 1 when there were some. */
+static int drain(files_sink *o) {
+  pthread_mutex_lock(&o->drain);
+  pthread_mutex_lock(&o->mu);
+  int some = atomic_load(&o->nwait) > 0;
+  for (int k = 0; k < AN_NTAB; k++) { /* the waiting rows become the batch */
+    pending t = o->batch[k];
+    o->batch[k] = o->wait[k];
+    o->wait[k] = t;
+    o->wait[k].n = 0;
+  }
+  atomic_store(&o->nwait, 0);
+  pthread_mutex_unlock(&o->mu);
+  for (int k = 0; k < AN_NTAB; k++) {
+    pending *b = &o->batch[k];
+    if (!b->n || !o->f[k] || atomic_load(&o->failed)) continue;
+    errno = 0;
+    csv_rows(o->f[k], b->n / (size_t)o->ncol[k], o->ncol[k], b->v);
+    if (ferror(o->f[k])) write_failed(o, k);
+  }
+  pthread_mutex_unlock(&o->drain);
+  return some;
+}
+
+/* The rows waiting formatted while the run loop waits (an_sink.idle): 1
+ * until the end (rows may still come). */
+static int files_idle(an_sink *s) {
+  files_sink *o = (files_sink *)s;
+  if (atomic_load(&o->nwait)) drain(o);
+  return !atomic_load(&o->failed);
+}
+
+/* Rows: the frames as float32 at once, the CSV tables kept until a drain
+ * (formatted here when PENDING_MAX numbers wait). */
+static int files_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
+                      size_t errlen) {
+  files_sink *o = (files_sink *)s;
+  FILE *f = o->f[k];
+  if (atomic_load(&o->failed) || !f) goto bad;
+  errno = 0;
+  if (k == AN_TAB_FRAMES) {
+    frames_rows(f, nrow, o->ncol[k], v);
+    if (ferror(f)) { /* why is the drains' too */
+      pthread_mutex_lock(&o->drain);
+      write_failed(o, k);
+      pthread_mutex_unlock(&o->drain);
+    }
+    if (!atomic_load(&o->failed)) return 0;
+    goto bad;
+  }
+  size_t n = (size_t)nrow * (size_t)o->ncol[k];
+  pthread_mutex_lock(&o->mu);
+  pending *w = &o->wait[k];
+  if (w->n + n > w->cap) {
+    size_t cap = w->cap ? w->cap : 4096;
+    while (cap < w->n + n) cap *= 2;
+    double *p = realloc(w->v, sizeof(double) * cap);
+    if (!p) {
+      pthread_mutex_unlock(&o->mu);
+      snprintf(err, errlen, "out of memory for the %s table", an_table_name(k));
+      return -1;
+    }
+    w->v = p;
+    w->cap = cap;
+  }
+  memcpy(w->v + w->n, v, sizeof(double) * n);
+  w->n += n;
+  size_t all = atomic_fetch_add(&o->nwait, n) + n;
+  pthread_mutex_unlock(&o->mu);
+  if (all > PENDING_MAX) drain(o);
+  if (!atomic_load(&o->failed)) return 0;
 bad:
-  snprintf(err, errlen, "%s", o->failed ? o->why : "no such table");
+  snprintf(err, errlen, "%s", atomic_load(&o->failed) ? o->why : "no such table");
   return -1;
 }
 
 /* summary.json, then close everything and rename it into place. */
 static int files_end(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
   files_sink *o = (files_sink *)s;
+  drain(o); /* the rows still waiting */
   errno = 0;
   if (!o->failed && an_run_summary_write_json(sum, o->f[F_SUMMARY], 1))
     write_failed(o, F_SUMMARY);
@@ -245,6 +324,12 @@ static void files_destroy(an_sink *s) {
   for (int k = 0; k < F_N; k++)
     if (o->f[k]) { remove_temps(o); break; }
   if (o->lock >= 0) close(o->lock);
+  for (int k = 0; k < AN_NTAB; k++) {
+    free(o->wait[k].v);
+    free(o->batch[k].v);
+  }
+  pthread_mutex_destroy(&o->mu);
+  pthread_mutex_destroy(&o->drain);
   free(o);
 }
 
@@ -257,7 +342,10 @@ an_sink *an_sink_files(const char *dir, char *err, size_t errlen) {
   o->base.rows = files_rows;
   o->base.end = files_end;
   o->base.destroy = files_destroy;
+  o->base.idle = files_idle;
   o->lock = -1;
+  pthread_mutex_init(&o->mu, NULL);
+  pthread_mutex_init(&o->drain, NULL);
   snprintf(o->dir, sizeof o->dir, "%s", dir);
   return &o->base;
 }
