@@ -232,12 +232,11 @@ static int drain(files_sink *o) {
   return some;
 }
 
-/* The rows waiting formatted while the run loop waits (an_sink.idle): 1
- * until the end (rows may still come). */
+/* The rows waiting formatted while the run loop waits (an_sink.idle); 1
+ * when there were some. */
 static int files_idle(an_sink *s) {
   files_sink *o = (files_sink *)s;
-  if (atomic_load(&o->nwait)) drain(o);
-  return !atomic_load(&o->failed);
+  return atomic_load(&o->nwait) && !atomic_load(&o->failed) ? drain(o) : 0;
 }
 
 /* Rows: the frames as float32 at once, the CSV tables kept until a drain

@@ -140,9 +140,18 @@ static void *trajectory(void *arg) {
     e.st = st;
     if (put(p, &e) || st) break;
   }
-  /* the trajectory made, while the loop's thread catches up: the sink's work ahead */
+  /* the trajectory made, while the loop's thread catches up: the sink's work
+   * ahead, as long as some comes within SPIN_NS */
   an_sink *k = atomic_load(&p->sink);
-  while (k && k->idle && !atomic_load(&p->quit) && k->idle(k)) {}
+  long long t0 = now_ns();
+  while (k && k->idle && !atomic_load(&p->quit)) {
+    if (k->idle(k)) {
+      t0 = now_ns();
+    } else {
+      if (now_ns() - t0 > SPIN_NS) break;
+      for (int i = 0; i < 64; i++) relax();
+    }
+  }
   return NULL;
 }
 
