@@ -142,10 +142,11 @@ static inline double tu_mean_head(const an_config *cfg, const char *col, double 
 }
 
 /* Progress callback (an_run_options.progress): raise the stop flag at user
- * (a volatile sig_atomic_t) once t reaches 0.5 s. */
+ * (a volatile sig_atomic_t, read by the trajectory's thread: an atomic
+ * store) once t reaches 0.5 s. */
 static inline void tu_stop_at_half(void *user, double t, double t_end) {
   (void)t_end;
-  if (t >= 0.5) *(volatile sig_atomic_t *)user = SIGINT;
+  if (t >= 0.5) __atomic_store_n((volatile sig_atomic_t *)user, SIGINT, __ATOMIC_RELAXED);
 }
 
 #endif

@@ -127,7 +127,7 @@ static void *trajectory(void *arg) {
   if (put(p, &e0)) return NULL;
   for (long long k = 1; s->t[SYS_AHEAD] < T && !atomic_load(&p->quit); k++) {
     entry e = {PIPE_STATE, AN_OK, {0}};
-    if (p->stop && *p->stop) {
+    if (p->stop && __atomic_load_n(p->stop, __ATOMIC_RELAXED)) { /* set by another thread */
       e.kind = PIPE_STOPPED;
       put(p, &e);
       break;
