@@ -531,6 +531,44 @@ static void test_phase_cache(void **state) {
   an_model_free(m2);
 }
 
+/* The phase slots computed ahead (an_shape_prefill, the two-thread loop's
+ * waiting thread) are the shapes the slots get when a step needs them, to
+ * the bit; a slot already computed is left alone; none past t_end. */
+static void test_phase_prefill(void **state) {
+  (void)state;
+  an_config c = tu_paper(AN_GAIT_SPIRAL);
+  an_model *m = tu_model(&c);
+  an_data *a = an_data_create(m), *b = an_data_create(m);
+  an_work *wa = a->work, *wb = b->work;
+  const int P = m->npoint, ns = m->priv->nslot;
+  assert_true(ns == 100 && wa->npslot == ns);
+  int computed, made = 0;
+  an_shape_at(m, wa, m->priv->t_periodic + 7 * m->priv->tslot, &computed); /* slot 7 first */
+  assert_int_equal(computed, 1);
+  while (an_shape_prefill(m, wa)) made++;
+  assert_int_equal(made, ns - 1);
+  for (int k = 0; k < ns; k++) {
+    const struct an_shape *s = an_shape_at(m, wa, m->priv->t_periodic + k * m->priv->tslot, &computed);
+    assert_int_equal(computed, 0);
+    const struct an_shape *r = an_shape_at(m, wb, m->priv->t_periodic + k * m->priv->tslot, &computed);
+    assert_int_equal(computed, 1);
+    /* (the strain's columns AN_S_GM.. are the shape's only when Gamma is imposed) */
+    assert_memory_equal(s->S, r->S, sizeof(double) * AN_S_GM * (size_t)P);
+    assert_memory_equal(s->II, r->II, sizeof s->II);
+    assert_true(s->t == r->t && s->spd == r->spd);
+  }
+  an_data_free(a);
+  an_data_free(b);
+  an_model_free(m);
+  c = tu_paper(AN_GAIT_SPIRAL);
+  c.numerics.t_end = 0.9; /* the periodic regime starts after t_ramp = 1 s */
+  m = tu_model(&c);
+  a = an_data_create(m);
+  assert_int_equal(an_shape_prefill(m, a->work), 0);
+  an_data_free(a);
+  an_model_free(m);
+}
+
 /* The propulsion law written as a user callback (section IX.B, eqs. 67-69). */
 static void user_propulsion(double X, double t, void *user, double K[3], double Kd[3],
                             double Kdd[3]) {
@@ -615,6 +653,7 @@ int main(void) {
       cmocka_unit_test(test_paper_examples),
       cmocka_unit_test(test_orthonormal),
       cmocka_unit_test(test_phase_cache),
+      cmocka_unit_test(test_phase_prefill),
       cmocka_unit_test(test_user_law),
       cmocka_unit_test(test_current),
   };

@@ -16,7 +16,8 @@
  * docs/model.md), and the head inertia II of eq. 54 with its Cholesky factor. */
 struct an_shape {
   double t;
-  int valid;
+  int valid;   /* 1 computed; a phase slot: 0 not yet, 2 being computed (an_shape_at,
+                * an_shape_prefill: two threads fill the slots one writer each) */
   double *S;   /* AN_S_N x npoint, one array per component (SoA): Q = R_e
                 * (section to head frame, eq. 25) row-major, then in the section
                 * frame r_e (eq. 26), w (omega = omega_o + w), u = d r_e/dt,
@@ -94,6 +95,7 @@ typedef struct an_work {
   struct an_shape *pslot; /* periodic regime: one shape per phase (an_model_private.nslot) */
   int npslot;             /* slots allocated (0: no periodic cache) */
   int pslot_shared;       /* pslot is another data's (an_data_share_slots) */
+  int prefill_next;       /* the next slot an_shape_prefill tries */
   double *K, *Kd, *Kdd;   /* npoint x 3: the gait at one time */
   double *tr;             /* 9 x npoint: translation densities (kinematics.c) */
   double *kt;             /* 9 x npoint: K_d, its rates, as arrays of components */
@@ -225,6 +227,7 @@ an_status an_fields_except_orientation(const an_model *m, an_data *d);
 void an_fields_orientation(const an_model *m, an_data *d);
 void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape *s);
 const struct an_shape *an_shape_at(const an_model *m, an_work *wk, double t, int *computed);
+int an_shape_prefill(const an_model *m, an_work *wk);
 /* head.c */
 void an_wrench_densities(const an_model *m, const struct an_shape *s, const an_headvel *hv,
                          const double acc[6], double *out);

@@ -265,7 +265,7 @@ AN_HOT void an_shape_compute(const an_model *m, an_work *wk, double t, struct an
   if (strain) memcpy(S + (size_t)AN_S_GM * P, wk->gt, 3 * sizeof(double) * (size_t)P);
   s->spd = an_chol(6, s->II, s->Lc);
   s->t = t;
-  s->valid = 1;
+  __atomic_store_n(&s->valid, 1, __ATOMIC_RELEASE); /* a slot another thread may wait for */
 }
 
 /* The time at which the shape for time t is computed: in the periodic regime,
@@ -280,17 +280,32 @@ static double shape_time(const an_model *m, double t, int *slot) {
   return m->priv->t_periodic + *slot * m->priv->tslot;
 }
 
+/* Claim phase slot s for computing it (0 -> 2); 1 when this thread has it. */
+static int slot_claim(struct an_shape *s) {
+  int none = 0;
+  return __atomic_compare_exchange_n(&s->valid, &none, 2, 0, __ATOMIC_ACQ_REL, __ATOMIC_ACQUIRE);
+}
+
 /* The shape at time t from the caches (the phase slots of the periodic regime,
- * then the last AN_NCACHE shapes), computed if absent (*computed = 1). */
+ * then the last AN_NCACHE shapes), computed if absent (*computed = 1); a slot
+ * another thread is computing is waited for. */
 const struct an_shape *an_shape_at(const an_model *m, an_work *wk, double t, int *computed) {
   int slot;
   double tc = shape_time(m, t, &slot);
   *computed = 0;
   if (slot >= 0 && slot < wk->npslot) {
     struct an_shape *s = &wk->pslot[slot];
-    if (!s->valid) {
-      an_shape_compute(m, wk, tc, s);
-      *computed = 1;
+    if (__atomic_load_n(&s->valid, __ATOMIC_ACQUIRE) != 1) {
+      if (slot_claim(s)) {
+        an_shape_compute(m, wk, tc, s);
+        *computed = 1;
+      } else {
+        while (__atomic_load_n(&s->valid, __ATOMIC_ACQUIRE) != 1) {
+#if defined(__x86_64__) || defined(__i386__)
+          __builtin_ia32_pause();
+#endif
+        }
+      }
     }
     return s;
   }
@@ -301,4 +316,25 @@ const struct an_shape *an_shape_at(const an_model *m, an_work *wk, double t, int
   an_shape_compute(m, wk, tc, s);
   *computed = 1;
   return s;
+}
+
+/* One phase slot not yet computed, up to t_end, computed ahead with wk's
+ * scratch (the two-thread loop's waiting thread: the trajectory's thread
+ * then finds it made); 1 when one was.  The same shape, to the bit, as the
+ * thread that needs it would compute: the same law at the same time. */
+int an_shape_prefill(const an_model *m, an_work *wk) {
+  const struct an_model_private *pv = m->priv;
+  while (wk->prefill_next < wk->npslot) {
+    int k = wk->prefill_next++;
+    double tc = pv->t_periodic + k * pv->tslot;
+    if (tc > m->cfg.numerics.t_end) {
+      wk->prefill_next = wk->npslot;
+      return 0;
+    }
+    if (slot_claim(&wk->pslot[k])) {
+      an_shape_compute(m, wk, tc, &wk->pslot[k]);
+      return 1;
+    }
+  }
+  return 0;
 }

@@ -217,11 +217,14 @@ static int after_step(loop *L) {
 
 /* Whether the run stops before step k: the stop flag (with two threads, as
  * the trajectory's thread saw it before that step).  With two threads, the
- * sink's work ahead fills the wait for that step's state. */
+ * wait for that step's state is filled with the shapes the trajectory will
+ * need, then the sink's work ahead. */
 static int stop_requested(loop *L) {
   if (L->pipe) {
+    an_system *s = L->sys;
     an_sink *k = L->sink;
-    while (k && k->idle && !an_pipe_has_next(L->pipe) && k->idle(k)) {}
+    while (!an_pipe_has_next(L->pipe) && ((s->ops->prefill && s->ops->prefill(s)) ||
+                                          (k && k->idle && k->idle(k)))) {}
     return an_pipe_wait(L->pipe) == PIPE_STOPPED;
   }
   return L->opt && L->opt->stop && *L->opt->stop;

@@ -294,8 +294,14 @@ static void destroy(an_system *s) {
   free(c);
 }
 
-static const an_system_ops OPS = {layout,  body,  step,    fields, to_side, emit, metrics,
-                                  check,   summary, destroy, ahead, save,    load};
+/* A phase slot of the trajectory's thread computed ahead (an_shape_prefill). */
+static int prefill(an_system *s) {
+  continuous *c = (continuous *)s;
+  return c->d[SYS_AHEAD] ? an_shape_prefill(c->m, c->d[SYS_MAIN]->work) : 0;
+}
+
+static const an_system_ops OPS = {layout, body,    step,    fields, to_side, emit,   metrics,
+                                  check,  summary, destroy, ahead,  save,    load,   prefill};
 
 /* The continuous system of cfg. */
 an_system *an_system_continuous(const an_config *cfg, char *err, size_t n) {

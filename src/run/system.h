@@ -52,6 +52,9 @@ typedef struct {
   int (*ahead)(an_system *s);
   void (*save)(an_system *s, int i, double *x);
   void (*load)(an_system *s, int i, const double *x);
+  /* (NULL: none) what the trajectory will need, computed ahead by the loop's
+   * thread while it waits (a periodic shape); 1 when it computed some */
+  int (*prefill)(an_system *s);
 } an_system_ops;
 
 /* The state shared by both kinds. */
