@@ -217,14 +217,14 @@ static int after_step(loop *L) {
 
 /* Whether the run stops before step k: the stop flag (with two threads, as
  * the trajectory's thread saw it before that step).  With two threads, the
- * wait for that step's state is filled with the shapes the trajectory will
- * need, then the sink's work ahead. */
+ * wait for that step's state is filled with the sink's work ahead, then the
+ * shapes the trajectory will need. */
 static int stop_requested(loop *L) {
   if (L->pipe) {
     an_system *s = L->sys;
     an_sink *k = L->sink;
-    while (!an_pipe_has_next(L->pipe) && ((s->ops->prefill && s->ops->prefill(s)) ||
-                                          (k && k->idle && k->idle(k)))) {}
+    while (!an_pipe_has_next(L->pipe) && ((k && k->idle && k->idle(k)) ||
+                                          (s->ops->prefill && s->ops->prefill(s)))) {}
     return an_pipe_wait(L->pipe) == PIPE_STOPPED;
   }
   return L->opt && L->opt->stop && *L->opt->stop;
