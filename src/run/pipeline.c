@@ -17,6 +17,7 @@
 
 #define RING 256         /* grid states in flight at most (the loop's thread may do 1 ms of sink work) */
 #define SPIN_NS 200000LL /* spin this long before sleeping */
+#define AHEAD_IDLE 32    /* states ahead of the loop's thread past which the trajectory's does sink work */
 #define GO_SPIN_NS 5000000LL /* the new thread spins this long for its system (a wake costs 0.1 to 1 ms) */
 
 typedef struct {
@@ -139,6 +140,9 @@ static void *trajectory(void *arg) {
     e.kind = st ? PIPE_FAILED : PIPE_STATE;
     e.st = st;
     if (put(p, &e) || st) break;
+    /* well ahead of the loop's thread: a slice of the sink's work ahead */
+    an_sink *w = atomic_load(&p->sink);
+    if (w && w->idle && atomic_load(&p->head) - atomic_load(&p->tail) > AHEAD_IDLE) w->idle(w);
   }
   /* the trajectory made, while the loop's thread catches up: the sink's work
    * ahead, as long as some comes within SPIN_NS */
