@@ -1,5 +1,6 @@
 /* The command line's memory: the start of malloc's heap on 2 MB pages,
- * faulted in with one call (docs/performance.md "Page faults"). */
+ * faulted in with one call (docs/performance.md "Processors, pages and
+ * run.h5"). */
 #define _GNU_SOURCE
 #include "memory.h"
 

@@ -187,6 +187,7 @@ void an_reset(const an_model *m, an_data *d) {
   d->dt_last = 0;
   for (int k = 0; k < AN_NCACHE; k++) wk->shape[k].valid = 0;
   for (int k = 0; k < wk->npslot; k++) wk->pslot[k].valid = 0;
+  wk->prefill_next = 0;
   wk->next = 0;
   wk->h_next = 0;
 }
