@@ -93,8 +93,9 @@ struct an_sink {
   void (*destroy)(an_sink *s);
   /* optional (NULL: none): a slice of the work end would do, done ahead
    * with two threads (an_run_options.threads): by the loop's thread while
-   * it waits for the trajectory's, and by the trajectory's once it is done,
-   * while rows may run on the other (the sink keeps its own lock); returns 1
+   * it waits for the trajectory's, and by the trajectory's when it is well
+   * ahead or done, while rows may run on the other (the sink keeps its own
+   * lock); returns 1
    * when it did some (call it again), 0 when none is there now.  The hdf5
    * sink makes run.h5's file, groups and datasets there; the files sink
    * formats the CSV rows waiting. */

@@ -8,8 +8,9 @@
  * the temporary files are removed and what the directory held before is
  * left as it was.  The CSV rows are kept as numbers and formatted in
  * batches (drain): by whichever thread has time (an_sink.idle: the run
- * loop's while it waits, the trajectory's once it is done), by rows when
- * PENDING_MAX numbers wait, and by end; in order, one batch at a time. */
+ * loop's while it waits, the trajectory's when well ahead of it or done), by
+ * rows when PENDING_MAX numbers wait, and by end; in order, one batch at a
+ * time. */
 #include <errno.h>
 #include <fcntl.h>
 #include <pthread.h>
