@@ -6,8 +6,8 @@
  * "summary", summary.json's text).  The rows are kept in memory during the
  * run (a memory sink) and written at its end under .run.h5.tmp, renamed into
  * place; the directory is locked as for the CSV files.  The file, its groups
- * and its datasets, sized for the rows the layout expects, are made ahead
- * while the run loop waits for the trajectory's thread (h5_idle); a run that
+ * and its datasets, sized for the rows the layout expects, are made ahead in
+ * slices (h5_idle) by whichever thread of the run loop has time; a run that
  * ends early, with other rows, has its file written whole at the end.  Read back by
  * an_hdf5_read_table and an_hdf5_read_attr (anguilla plot, the bindings). */
 #include <dlfcn.h>
