@@ -5,6 +5,7 @@
 #include <float.h>
 #include <math.h>
 
+#include "an_math.h" /* an_finite */
 #include "system.h" /* an_warn_contact */
 #include "testutil.h"
 
@@ -355,12 +356,12 @@ static void test_finite_check(void **state) {
   double x[40];
   for (int n = 1; n <= 40; n++) {
     for (int i = 0; i < n; i++) x[i] = good[(i * 7 + n) % 9];
-    assert_true(an_all_finite(x, (size_t)n));
+    assert_true(an_finite(x, (size_t)n));
     for (int j = 0; j < n; j++)
       for (int b = 0; b < 4; b++) {
         double keep = x[j];
         x[j] = bad[b];
-        if (an_all_finite(x, (size_t)n)) fail_msg("n = %d: %g at %d passed", n, bad[b], j);
+        if (an_finite(x, (size_t)n)) fail_msg("n = %d: %g at %d passed", n, bad[b], j);
         x[j] = keep;
       }
   }

@@ -118,10 +118,10 @@ static an_status fields(an_system *s, int i) {
   const an_chain_data *cd = c->cd[i];
   size_t nb = (size_t)c->ch->n + 1;
   if (cd->status) return cd->status;
-  if (!an_all_finite(cd->Mj, 3 * nb) || !an_all_finite(cd->nj, 3 * nb) ||
-      !an_all_finite(cd->r, 3 * nb) || !an_all_finite(cd->tau, 3 * nb) ||
-      !an_all_finite(cd->nu, 3 * nb) || !an_all_finite(cd->a_o, 3) ||
-      !an_all_finite(cd->dw_o, 3))
+  if (!an_finite(cd->Mj, 3 * nb) || !an_finite(cd->nj, 3 * nb) ||
+      !an_finite(cd->r, 3 * nb) || !an_finite(cd->tau, 3 * nb) ||
+      !an_finite(cd->nu, 3 * nb) || !an_finite(cd->a_o, 3) ||
+      !an_finite(cd->dw_o, 3))
     return AN_ERR_NAN;
   return AN_OK;
 }

@@ -92,7 +92,7 @@ static an_status fields(an_system *s, int i) {
   an_status st = an_fields_except_orientation(c->m, d); /* d->q in emit, where used */
   if (st) return st; /* n and M not finite among them */
   size_t N = (size_t)c->m->nnode;
-  if (!an_all_finite(d->r, 3 * N) || !an_all_finite(d->a_o, 3) || !an_all_finite(d->dw_o, 3) ||
+  if (!an_finite(d->r, 3 * N) || !an_finite(d->a_o, 3) || !an_finite(d->dw_o, 3) ||
       !isfinite(d->closure_force) || !isfinite(d->closure_torque) || !isfinite(d->power))
     return d->status = AN_ERR_NAN;
   if (i == SYS_MAIN) {

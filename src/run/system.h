@@ -105,8 +105,6 @@ void an_warn_contact(an_warnings *w, int n, const double *X, int xs, const doubl
                      const double *b, const double *c, const double *K, double t);
 void an_warnings_free(an_warnings *w);
 
-/* Whether all n values are finite. */
-int an_all_finite(const double *x, size_t n);
 
 /* ------------------------------------------------- helpers of the systems */
 

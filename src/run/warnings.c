@@ -7,7 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "an_math.h" /* an_finite */
 #include "system.h"
 
 /* Add one line (kind 0: always; otherwise once per kind). */
@@ -114,5 +113,3 @@ void an_warnings_free(an_warnings *w) {
   memset(w, 0, sizeof *w);
 }
 
-/* Whether all n values are finite (an_finite of an_math.h). */
-int an_all_finite(const double *x, size_t n) { return an_finite(x, n); }
