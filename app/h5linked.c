@@ -9,7 +9,9 @@
 #define AN_H5_ADDRESS(f) .f = f,
 const struct an_h5_api an_h5_linked = {AN_H5_FUNCTIONS(AN_H5_ADDRESS) .c_s1 = &H5T_C_S1_g,
                                        .f64le = &H5T_IEEE_F64LE_g,
-                                       .native_double = &H5T_NATIVE_DOUBLE_g};
+                                       .native_double = &H5T_NATIVE_DOUBLE_g,
+                                       .dcpl_class = &H5P_CLS_DATASET_CREATE_ID_g,
+                                       .fapl_class = &H5P_CLS_FILE_ACCESS_ID_g};
 #else
 typedef int an_h5_not_linked; /* ISO C: a translation unit is not empty */
 #endif

@@ -33,6 +33,9 @@ void app_heap_reserve(size_t bytes) {
 #if defined(M_TOP_PAD) && defined(M_MMAP_THRESHOLD) && defined(MADV_HUGEPAGE)
   mallopt(M_MMAP_THRESHOLD, 1 << 20); /* HDF5's 512 kB caches on the heap too */
   mallopt(M_TRIM_THRESHOLD, 64 << 20); /* freed memory stays in the process */
+#ifdef M_ARENA_MAX
+  mallopt(M_ARENA_MAX, 1); /* the second thread's blocks from this heap too, not 4 kB pages of its own */
+#endif
   mallopt(M_TOP_PAD, (int)bytes);
   uintptr_t brk0 = (uintptr_t)sbrk(0);
   uintptr_t start = (brk0 + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1);

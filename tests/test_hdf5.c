@@ -156,6 +156,8 @@ static void test_made_ahead(void **state) {
   lay.col[AN_TAB_HEAD] = cols;
   lay.rows[AN_TAB_HEAD] = 10;
   assert_int_equal(h5->begin(h5, &lay, &c, err, sizeof err), 0);
+  assert_int_equal(h5->idle(h5), 1); /* libhdf5 started */
+  assert_false(holds(dir, ".run.h5.tmp"));
   assert_int_equal(h5->idle(h5), 1); /* the file */
   assert_true(holds(dir, ".run.h5.tmp"));
   assert_int_equal(h5->idle(h5), 1); /* the head group */

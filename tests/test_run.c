@@ -165,6 +165,41 @@ static void check_write_failure(const fx *f, int discrete) {
 static void test_write_failure_continuous(void **state) { check_write_failure(*state, 0); }
 static void test_write_failure_discrete(void **state) { check_write_failure(*state, 1); }
 
+/* 1. The same with output.format hdf5: run.h5, made ahead while the run
+ *    goes, cannot reach its size at the end (closed, its columns written);
+ *    the one line names run.h5 and the reason, .run.h5.tmp is removed, and
+ *    the run.h5 before is left byte for byte. */
+static void test_write_failure_hdf5(void **state) {
+  const fx *f = *state;
+  char cfg[PATH_LEN], out[PATH_LEN], p[PATH_LEN];
+  spit(in_dir(f, "empty.yaml", cfg), "");
+  in_dir(f, "out", out);
+  const char *first[] = {"--quiet", "--set", "numerics.t_end=0.1", "--set", "output.format=hdf5",
+                         NULL};
+  result r = run_empty(f, out, first);
+  assert_int_equal(r.status, 0);
+  result_free(&r);
+  size_t n0, n1;
+  char *before = slurp(path_join(p, out, "run.h5"), &n0);
+  assert_true(n0 > 0 && n0 < 120000); /* under the limit below */
+  const char *argv[] = {"run", cfg, "-o", out, "--set", "numerics.t_end=20", "--set",
+                        "output.format=hdf5", NULL};
+  pid_t pid = spawn_run(f, argv, 120000);
+  assert_int_equal(wait_exit(pid), 1);
+  char *err = captured(f, "stderr.txt"), *so = captured(f, "stdout.txt");
+  if (!strstr(err, "run.h5: cannot write") || !strstr(err, "File too large"))
+    fail_msg("stderr: %s", err);
+  if (strstr(so, "final position")) fail_msg("a success report after a write failure: %s", so);
+  free(err);
+  free(so);
+  assert_false(has_suffix_file(out, ".tmp"));
+  char *after = slurp(path_join(p, out, "run.h5"), &n1);
+  assert_int_equal(n1, n0);
+  assert_memory_equal(before, after, n0);
+  free(before);
+  free(after);
+}
+
 /* 1. Discrete samples off the dt grid land on their times (every 0.03 with
  *    dt 0.02: 0, 0.03, 0.06, ...), snapshots too, into a nested OUTDIR. */
 static void test_discrete_schedule(void **state) {
@@ -441,6 +476,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_discrete_sigint, setup, teardown),
       cmocka_unit_test_setup_teardown(test_write_failure_continuous, setup, teardown),
       cmocka_unit_test_setup_teardown(test_write_failure_discrete, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_write_failure_hdf5, setup, teardown),
       cmocka_unit_test_setup_teardown(test_discrete_schedule, setup, teardown),
       cmocka_unit_test_setup_teardown(test_discrete_dopri5, setup, teardown),
       cmocka_unit_test_setup_teardown(test_discrete_run_plot, setup, teardown),

@@ -13,14 +13,16 @@
   X(H5Fclose) X(H5Aexists) X(H5Aopen) X(H5Aget_type) X(H5Tget_class)                    \
   X(H5Tis_variable_str) X(H5Tget_cset) X(H5Aread) X(H5free_memory) X(H5Fopen)           \
   X(H5Lexists) X(H5Gopen2) X(H5Dopen2) X(H5Dget_space) X(H5Sget_simple_extent_ndims)    \
-  X(H5Sget_simple_extent_dims) X(H5Dread)
+  X(H5Sget_simple_extent_dims) X(H5Dread) X(H5Pcreate) X(H5Pclose) X(H5Pset_alloc_time)   \
+  X(H5Pset_fill_time) X(H5Pset_meta_block_size) X(H5Dget_offset) X(H5Fflush)             \
+  X(H5dont_atexit)
 
 #define AN_H5_POINTER(f) __typeof__(f) *f;
 struct an_h5_api {
   AN_H5_FUNCTIONS(AN_H5_POINTER)
-  /* the library's global type ids H5T_C_S1, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE
-   * (set by H5open) */
-  const hid_t *c_s1, *f64le, *native_double;
+  /* the library's global ids H5T_C_S1, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE and
+   * the property list classes H5P_DATASET_CREATE, H5P_FILE_ACCESS (set by H5open) */
+  const hid_t *c_s1, *f64le, *native_double, *dcpl_class, *fapl_class;
 };
 
 /* The table of a program that links libhdf5 in; absent (NULL) otherwise. */

@@ -209,9 +209,11 @@ static void csv_rows(FILE *f, size_t nrow, int nc, const double *v) {
   }
 }
 
-/* Format every row waiting, in order; 1 when there were some. */
-static int drain(files_sink *o) {
-  pthread_mutex_lock(&o->drain);
+/* Format every row waiting, in order; 1 when there were some.  With wait
+ * 0, nothing and 0 when another thread drains. */
+static int drain(files_sink *o, int wait) {
+  if (!wait && pthread_mutex_trylock(&o->drain)) return 0;
+  if (wait) pthread_mutex_lock(&o->drain);
   pthread_mutex_lock(&o->mu);
   int some = atomic_load(&o->nwait) > 0;
   for (int k = 0; k < AN_NTAB; k++) { /* the waiting rows become the batch */
@@ -237,7 +239,7 @@ static int drain(files_sink *o) {
  * when there were some. */
 static int files_idle(an_sink *s) {
   files_sink *o = (files_sink *)s;
-  return atomic_load(&o->nwait) && !atomic_load(&o->failed) ? drain(o) : 0;
+  return atomic_load(&o->nwait) && !atomic_load(&o->failed) ? drain(o, 0) : 0;
 }
 
 /* Rows: the frames as float32 at once, the CSV tables kept until a drain
@@ -277,7 +279,7 @@ static int files_rows(an_sink *s, an_table k, int nrow, const double *v, char *e
   w->n += n;
   size_t all = atomic_fetch_add(&o->nwait, n) + n;
   pthread_mutex_unlock(&o->mu);
-  if (all > PENDING_MAX) drain(o);
+  if (all > PENDING_MAX) drain(o, 1);
   if (!atomic_load(&o->failed)) return 0;
 bad:
   snprintf(err, errlen, "%s", atomic_load(&o->failed) ? o->why : "no such table");
@@ -287,7 +289,7 @@ bad:
 /* summary.json, then close everything and rename it into place. */
 static int files_end(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
   files_sink *o = (files_sink *)s;
-  drain(o); /* the rows still waiting */
+  drain(o, 1); /* the rows still waiting */
   errno = 0;
   if (!o->failed && an_run_summary_write_json(sum, o->f[F_SUMMARY], 1))
     write_failed(o, F_SUMMARY);

@@ -6,12 +6,16 @@
  * "summary", summary.json's text).  The rows are kept in memory during the
  * run (a memory sink) and written at its end under .run.h5.tmp, renamed into
  * place; the directory is locked as for the CSV files.  The file, its groups
- * and its datasets, sized for the rows the layout expects, are made ahead in
- * slices (h5_idle) by whichever thread of the run loop has time; a run that
- * ends early, with other rows, has its file written whole at the end.  Read back by
- * an_hdf5_read_table and an_hdf5_read_attr (anguilla plot, the bindings). */
+ * and its datasets, sized for the rows the layout expects and their space
+ * allocated, are made ahead in slices (h5_idle) by whichever thread of the
+ * run loop has time, and their metadata written; the end adds the summary,
+ * closes the file and writes each column's doubles at the place HDF5 gave it
+ * (H5Dget_offset), the columns side by side in one write.  A run that ends
+ * early, with other rows, has its file written whole at the end.  Read back
+ * by an_hdf5_read_table and an_hdf5_read_attr (anguilla plot, the bindings). */
 #include <dlfcn.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <hdf5.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -29,6 +33,7 @@
 static struct {
   struct an_h5_api f;
   hid_t c_s1, f64le, native_double; /* H5T_C_S1, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE */
+  hid_t dcpl_class, fapl_class;     /* H5P_DATASET_CREATE, H5P_FILE_ACCESS */
   int state;                        /* 0 not tried, 1 loaded, -1 not found */
   char why[300];
 } h5;
@@ -41,12 +46,19 @@ static pthread_mutex_t h5_lock = PTHREAD_MUTEX_INITIALIZER;
 #define AN_HDF5_SONAME "libhdf5_serial.so.103"
 #endif
 
-/* The table's functions work and its type ids are read (after H5open). */
+/* The table's functions work and its type ids are read (after H5open).
+ * libhdf5's teardown at exit is not registered (H5dont_atexit, before its
+ * start; where another user started it first, it stays): after a close that
+ * failed to write (a full disk), HDF5 1.10's teardown crashed on the
+ * half-closed file, and at exit the memory is returned anyway. */
 static int h5_init(void) {
+  h5.f.H5dont_atexit();
   if (h5.f.H5open() < 0) return -1;
   h5.c_s1 = *h5.f.c_s1;
   h5.f64le = *h5.f.f64le;
   h5.native_double = *h5.f.native_double;
+  h5.dcpl_class = *h5.f.dcpl_class;
+  h5.fapl_class = *h5.f.fapl_class;
   return 0;
 }
 
@@ -78,7 +90,9 @@ static void h5_load(void) {
   AN_H5_FUNCTIONS(H5_RESOLVE)
 #undef H5_RESOLVE
   bad |= !(h5.f.c_s1 = dlsym(lib, "H5T_C_S1_g")) || !(h5.f.f64le = dlsym(lib, "H5T_IEEE_F64LE_g")) ||
-         !(h5.f.native_double = dlsym(lib, "H5T_NATIVE_DOUBLE_g"));
+         !(h5.f.native_double = dlsym(lib, "H5T_NATIVE_DOUBLE_g")) ||
+         !(h5.f.dcpl_class = dlsym(lib, "H5P_CLS_DATASET_CREATE_ID_g")) ||
+         !(h5.f.fapl_class = dlsym(lib, "H5P_CLS_FILE_ACCESS_ID_g"));
   if (bad) {
     snprintf(h5.why, sizeof h5.why, "output.format: hdf5: %s lacks a function anguilla needs",
              AN_HDF5_SONAME);
@@ -113,12 +127,21 @@ typedef struct {
   int lock;        /* the directory, flock'ed; -1 when not held */
   char *config;    /* the resolved configuration as YAML (owned) */
   /* run.h5 made ahead (ahead_slice): under its temporary name, the groups
-   * and datasets sized for lay.rows */
+   * and datasets sized for lay.rows, their space allocated: each column's
+   * place in the file is known, and end writes the rows there */
   an_run_layout lay;
-  int ahead;       /* 0 not begun, 1 under way, 2 made, -1 given up */
+  int ahead;       /* AHEAD_*: the next slice */
   int k, j;        /* the next table, and its next column (-1: its group) */
-  hid_t file, group[AN_NTAB], *dset[AN_NTAB];
+  hid_t file, group, dcpl;
+  haddr_t *off[AN_NTAB]; /* where each column's doubles go (HADDR_UNDEF: none) */
 } hdf5_sink;
+
+/* The slices of run.h5 made ahead, in order. */
+enum { AHEAD_GIVEN_UP = -1, AHEAD_LIBRARY, AHEAD_FILE, AHEAD_TABLES, AHEAD_FLUSH, AHEAD_MADE };
+
+/* The file's metadata in blocks of this many bytes: the columns' data then
+ * follow one another, written at the end in a few writes. */
+#define META_BLOCK 16384
 
 /* The unit of a column by its name ("-" for indices and ratios). */
 static const char *unit_of(const char *c) {
@@ -248,89 +271,125 @@ static int put_in_place(int rc, const char *tmp, const char *fin, char *err, siz
 
 /* Close what was made ahead and remove the file: end writes it whole. */
 static void ahead_drop(hdf5_sink *o) {
-  if (o->ahead == 1 || o->ahead == 2) {
-    for (int k = 0; k < AN_NTAB; k++) {
-      for (int j = 0; o->dset[k] && j < o->lay.ncol[k]; j++)
-        if (o->dset[k][j] >= 0) h5.f.H5Dclose(o->dset[k][j]);
-      if (o->group[k] >= 0) h5.f.H5Gclose(o->group[k]);
-    }
-    if (o->file >= 0) h5.f.H5Fclose(o->file);
+  if (o->group >= 0) h5.f.H5Gclose(o->group);
+  if (o->dcpl >= 0) h5.f.H5Pclose(o->dcpl);
+  if (o->file >= 0) {
+    h5.f.H5Fclose(o->file);
     char tmp[4200], fin[4200];
     file_names(o, tmp, fin, sizeof tmp);
     unlink(tmp);
   }
+  o->group = o->dcpl = o->file = -1;
   for (int k = 0; k < AN_NTAB; k++) {
-    free(o->dset[k]);
-    o->dset[k] = NULL;
+    free(o->off[k]);
+    o->off[k] = NULL;
   }
-  o->ahead = -1;
+  o->ahead = AHEAD_GIVEN_UP;
 }
 
-/* Dataset name of n doubles in group g, with its "units"; its id or -1. */
-static hid_t make_dataset(hid_t g, const char *name, long long n) {
+/* Dataset name of n doubles in group g, its space allocated (dcpl), with its
+ * "units"; where its doubles go in *off (HADDR_UNDEF when n is 0).  0 or -1. */
+static int make_dataset(hid_t g, hid_t dcpl, const char *name, long long n, haddr_t *off) {
   hsize_t dim = (hsize_t)n;
   hid_t sp = h5.f.H5Screate_simple(1, &dim, NULL), d = -1;
-  if (sp >= 0) d = h5.f.H5Dcreate2(g, name, h5.f64le, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (sp >= 0) d = h5.f.H5Dcreate2(g, name, h5.f64le, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
   if (sp >= 0) h5.f.H5Sclose(sp);
-  if (d >= 0 && put_string_attr(d, "units", unit_of(name))) {
-    h5.f.H5Dclose(d);
-    d = -1;
-  }
-  return d;
+  int rc = d < 0 || put_string_attr(d, "units", unit_of(name));
+  if (!rc) *off = h5.f.H5Dget_offset(d);
+  if (!rc && n > 0 && *off == HADDR_UNDEF) rc = -1;
+  if (d >= 0 && h5.f.H5Dclose(d) < 0) rc = -1;
+  return rc ? -1 : 0;
 }
 
-/* The next slice of run.h5 made ahead: the file and its "config", then a
- * table's group and "columns", then one dataset; 1 while some is left, 0
- * when all is made or it was given up (a table of unknown rows, an error). */
-static int ahead_slice(hdf5_sink *o) {
-  if (o->ahead < 0 || o->ahead == 2) return 0;
-  if (o->ahead == 0) {
-    char tmp[4200], fin[4200];
-    if (h5_ready(tmp, sizeof tmp)) { /* end reports it */
-      o->ahead = -1;
-      return 0;
-    }
-    file_names(o, tmp, fin, sizeof tmp);
-    h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported by end, one line */
-    for (int k = 0; k < AN_NTAB; k++) o->group[k] = -1;
-    o->file = h5.f.H5Fcreate(tmp, 0x0002u /* H5F_ACC_TRUNC */, H5P_DEFAULT, H5P_DEFAULT);
-    o->ahead = 1;
-    o->k = 0;
-    o->j = -1;
-    if (o->file < 0 || put_string_attr(o->file, "config", o->config)) goto give_up;
-    return 1;
-  }
-  while (o->k < AN_NTAB && !o->lay.ncol[o->k]) o->k++;
-  if (o->k == AN_NTAB) {
-    o->ahead = 2;
-    return 0;
-  }
-  const int k = o->k, nc = o->lay.ncol[k];
-  if (o->lay.rows[k] < 0) goto give_up;
+/* The file, its "config", and the dataset creation list (space allocated at
+ * creation, never filled: end writes every byte); 0 or -1. */
+static int ahead_file(hdf5_sink *o) {
+  char tmp[4200], fin[4200];
+  file_names(o, tmp, fin, sizeof tmp);
+  h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported by end, one line */
+  hid_t fapl = h5.f.H5Pcreate(h5.fapl_class);
+  if (fapl < 0) return -1;
+  if (h5.f.H5Pset_meta_block_size(fapl, META_BLOCK) >= 0)
+    o->file = h5.f.H5Fcreate(tmp, 0x0002u /* H5F_ACC_TRUNC */, H5P_DEFAULT, fapl);
+  h5.f.H5Pclose(fapl);
+  if (o->file < 0 || (o->dcpl = h5.f.H5Pcreate(h5.dcpl_class)) < 0 ||
+      h5.f.H5Pset_alloc_time(o->dcpl, H5D_ALLOC_TIME_EARLY) < 0 ||
+      h5.f.H5Pset_fill_time(o->dcpl, H5D_FILL_TIME_NEVER) < 0)
+    return -1;
+  return put_string_attr(o->file, "config", o->config);
+}
+
+/* Table k's next part: its group and "columns" (o->j < 0), else its next
+ * dataset; the group closed after the last.  0 or -1. */
+static int ahead_table(hdf5_sink *o, int k) {
+  const int nc = o->lay.ncol[k];
+  const char *const *cols = o->lay.col[k];
   if (o->j < 0) {
-    const char *const *cols = o->lay.col[k];
     size_t len = 1;
     for (int j = 0; j < nc; j++) len += strlen(cols[j]) + 1;
     char *names = malloc(len);
-    if (!(o->dset[k] = malloc(sizeof(hid_t) * (size_t)nc)) || !names) { free(names); goto give_up; }
-    for (int j = 0; j < nc; j++) o->dset[k][j] = -1;
+    if (!names || !(o->off[k] = malloc(sizeof(haddr_t) * (size_t)nc))) {
+      free(names);
+      return -1;
+    }
     names[0] = '\0';
     for (int j = 0; j < nc; j++) strcat(strcat(names, j ? "," : ""), cols[j]);
-    o->group[k] = h5.f.H5Gcreate2(o->file, an_table_name(k), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    int bad = o->group[k] < 0 || put_string_attr(o->group[k], "columns", names);
+    o->group = h5.f.H5Gcreate2(o->file, an_table_name(k), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    int bad = o->group < 0 || put_string_attr(o->group, "columns", names);
     free(names);
-    if (bad) goto give_up;
     o->j = 0;
-    return 1;
+    return bad ? -1 : 0;
   }
-  if ((o->dset[k][o->j] = make_dataset(o->group[k], o->lay.col[k][o->j], o->lay.rows[k])) < 0)
-    goto give_up;
+  if (make_dataset(o->group, o->dcpl, cols[o->j], o->lay.rows[k], &o->off[k][o->j])) return -1;
   if (++o->j == nc) {
+    int bad = h5.f.H5Gclose(o->group) < 0;
+    o->group = -1;
     o->k++;
     o->j = -1;
+    return bad ? -1 : 0;
   }
-  return 1;
-give_up:
+  return 0;
+}
+
+/* The next slice of run.h5 made ahead (AHEAD_*): libhdf5 started (1 ms);
+ * the file and its "config"; a table's group and "columns"; one dataset;
+ * then the metadata written.  1 when it did one, 0 when all is made or it
+ * was given up (a table of unknown rows, an error, a big-endian host). */
+static int ahead_slice(hdf5_sink *o) {
+  char why[300];
+  switch (o->ahead) {
+  case AHEAD_LIBRARY:
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    if (h5_ready(why, sizeof why)) { /* end reports it */
+#else
+    { /* the columns are written as they are in memory, into little-endian datasets */
+#endif
+      o->ahead = AHEAD_GIVEN_UP;
+      return 0;
+    }
+    o->ahead = AHEAD_FILE;
+    return 1;
+  case AHEAD_FILE:
+    o->ahead = AHEAD_TABLES;
+    o->k = 0;
+    o->j = -1;
+    if (ahead_file(o)) break;
+    return 1;
+  case AHEAD_TABLES:
+    while (o->k < AN_NTAB && !o->lay.ncol[o->k]) o->k++;
+    if (o->k == AN_NTAB) {
+      o->ahead = AHEAD_FLUSH;
+      return 1;
+    }
+    if (o->lay.rows[o->k] < 0 || ahead_table(o, o->k)) break;
+    return 1;
+  case AHEAD_FLUSH: /* end has the summary, the rows and the rename left */
+    if (h5.f.H5Fflush(o->file, H5F_SCOPE_LOCAL) < 0) break;
+    o->ahead = AHEAD_MADE;
+    return 1;
+  default:
+    return 0;
+  }
   ahead_drop(o);
   return 0;
 }
@@ -346,43 +405,101 @@ static int ahead_fits(const hdf5_sink *o) {
   return 1;
 }
 
-/* The rows into the datasets made ahead, the summary, then closed and
- * renamed into place; 0 or -1 (the file removed). */
+/* A column's place in the file (write_columns). */
+typedef struct {
+  haddr_t off;
+  int k, j;
+} column_at;
+
+/* Order of columns by their place in the file. */
+static int cmp_column_at(const void *a, const void *b) {
+  haddr_t x = ((const column_at *)a)->off, y = ((const column_at *)b)->off;
+  return x < y ? -1 : x > y;
+}
+
+/* All of buf's n bytes to fd at offset off; 0, or -1 with errno. */
+static int pwrite_all(int fd, const char *buf, size_t n, haddr_t off) {
+  while (n) {
+    ssize_t w = pwrite(fd, buf, n, (off_t)off);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      if (!w) errno = EIO;
+      return -1;
+    }
+    buf += w, n -= (size_t)w, off += (haddr_t)w;
+  }
+  return 0;
+}
+
+/* Every column of the memory tables into its place in the closed file path:
+ * the columns side by side there written as one.  0, or -1 with errno. */
+static int write_columns(const hdf5_sink *o, const char *path) {
+  size_t n = 0, total = 0;
+  for (int k = 0; k < AN_NTAB; k++)
+    if (o->lay.ncol[k] && o->lay.rows[k] > 0) {
+      n += (size_t)o->lay.ncol[k];
+      total += (size_t)o->lay.ncol[k] * (size_t)o->lay.rows[k];
+    }
+  if (!n) return 0;
+  column_at *c = malloc(sizeof *c * n);
+  double *buf = malloc(sizeof(double) * total);
+  int rc = -1, fd = -1;
+  if (!c || !buf) goto out;
+  n = 0;
+  for (int k = 0; k < AN_NTAB; k++)
+    for (int j = 0; o->lay.rows[k] > 0 && j < o->lay.ncol[k]; j++) c[n++] = (column_at){o->off[k][j], k, j};
+  qsort(c, n, sizeof *c, cmp_column_at);
+  if ((fd = open(path, O_WRONLY | O_CLOEXEC)) < 0) goto out;
+  size_t at = 0, run = 0; /* the doubles laid out, and where the run of adjacent columns starts */
+  for (size_t i = 0; i < n; i++) {
+    int nrow = 0, ncol = 0;
+    const double *v = an_sink_memory_table(o->mem, c[i].k, &nrow, &ncol, NULL);
+    for (int r = 0; r < nrow; r++) buf[at + (size_t)r] = v[(size_t)r * (size_t)ncol + (size_t)c[i].j];
+    at += (size_t)nrow;
+    if (i + 1 == n || c[i + 1].off != c[i].off + sizeof(double) * (haddr_t)nrow) {
+      if (pwrite_all(fd, (const char *)(buf + run), sizeof(double) * (at - run),
+                     c[i].off + sizeof(double) * (haddr_t)nrow - sizeof(double) * (haddr_t)(at - run)))
+        goto out;
+      run = at;
+    }
+  }
+  rc = 0;
+out:;
+  int e = errno;
+  if (fd >= 0 && close(fd) && !rc) {
+    rc = -1;
+    e = errno;
+  }
+  free(c);
+  free(buf);
+  errno = e;
+  return rc;
+}
+
+/* The summary, the file closed, the rows written into the datasets made
+ * ahead, then renamed into place; 0 or -1 (the file removed). */
 static int ahead_write(hdf5_sink *o, const an_run_summary *sum, char *err, size_t errlen) {
   char tmp[4200], fin[4200];
   file_names(o, tmp, fin, sizeof tmp);
   char *json = an_run_summary_json(sum, 1);
+  errno = 0;
   int rc = json ? put_string_attr(o->file, "summary", json) : -1;
   free(json);
-  for (int k = 0; k < AN_NTAB && !rc; k++) {
-    int nrow = 0, ncol = o->lay.ncol[k];
-    const double *v = ncol ? an_sink_memory_table(o->mem, k, &nrow, NULL, NULL) : NULL;
-    if (!v || !nrow) continue;
-    double *col = malloc(sizeof(double) * (size_t)nrow);
-    rc = col ? 0 : -1;
-    for (int j = 0; j < ncol && !rc; j++) {
-      for (int i = 0; i < nrow; i++) col[i] = v[(size_t)i * (size_t)ncol + (size_t)j];
-      rc = h5.f.H5Dwrite(o->dset[k][j], h5.native_double, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) < 0;
-    }
-    free(col);
-  }
-  for (int k = 0; k < AN_NTAB; k++) {
-    for (int j = 0; o->dset[k] && j < o->lay.ncol[k]; j++) h5.f.H5Dclose(o->dset[k][j]);
-    if (o->group[k] >= 0) h5.f.H5Gclose(o->group[k]);
-    free(o->dset[k]);
-    o->dset[k] = NULL;
-    o->group[k] = -1;
-  }
+  h5.f.H5Pclose(o->dcpl);
   if (h5.f.H5Fclose(o->file) < 0) rc = -1;
-  o->file = -1;
-  o->ahead = -1;
+  o->file = o->dcpl = -1;
+  if (!rc) rc = write_columns(o, tmp);
+  int e = errno;
+  ahead_drop(o); /* the offsets: nothing else is open */
+  errno = e;
   return put_in_place(rc, tmp, fin, err, errlen);
 }
 
-/* A slice of run.h5 made ahead, holding the library's lock. */
+/* A slice of run.h5 made ahead, holding the library's lock; 0 without
+ * waiting when another thread holds it (an_sink.idle never waits). */
 static int h5_idle(an_sink *s) {
   hdf5_sink *o = (hdf5_sink *)s;
-  pthread_mutex_lock(&h5_lock);
+  if (pthread_mutex_trylock(&h5_lock)) return 0;
   int more = ahead_slice(o);
   pthread_mutex_unlock(&h5_lock);
   return more;
@@ -400,7 +517,8 @@ static int h5_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, 
     return -1;
   }
   o->lay = *lay;
-  o->ahead = 0;
+  o->ahead = AHEAD_LIBRARY;
+  o->group = o->dcpl = o->file = -1;
   return o->mem->begin(o->mem, lay, cfg, err, errlen);
 }
 
@@ -436,7 +554,7 @@ static int h5_end(an_sink *s, const an_run_summary *sum, char *err, size_t errle
   pthread_mutex_lock(&h5_lock);
   while (ahead_slice(o)) {}
   int rc;
-  if (o->ahead == 2 && ahead_fits(o)) {
+  if (o->ahead == AHEAD_MADE && ahead_fits(o)) {
     rc = ahead_write(o, sum, err, errlen);
   } else {
     ahead_drop(o);
@@ -449,7 +567,7 @@ static int h5_end(an_sink *s, const an_run_summary *sum, char *err, size_t errle
 /* Release the sink and its tables. */
 static void h5_destroy(an_sink *s) {
   hdf5_sink *o = (hdf5_sink *)s;
-  if (o->ahead > 0) { /* begun, never ended: the file made ahead removed */
+  if (o->ahead > AHEAD_LIBRARY) { /* begun, never ended: the file made ahead removed */
     pthread_mutex_lock(&h5_lock);
     ahead_drop(o);
     pthread_mutex_unlock(&h5_lock);
@@ -476,7 +594,8 @@ an_sink *an_sink_hdf5(const char *dir, char *err, size_t errlen) {
   o->base.destroy = h5_destroy;
   o->base.idle = h5_idle;
   o->lock = -1;
-  o->file = -1;
+  o->ahead = AHEAD_GIVEN_UP;
+  o->group = o->dcpl = o->file = -1;
   snprintf(o->dir, sizeof o->dir, "%s", dir);
   return &o->base;
 }
