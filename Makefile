@@ -15,6 +15,11 @@ HDF5_CFLAGS := $(shell pkg-config --cflags hdf5 2>/dev/null)
 HDF5_SONAME := $(shell f=$$(pkg-config --variable=libdir hdf5 2>/dev/null); \
                  for d in $$f $$(pkg-config --libs-only-L hdf5 2>/dev/null | sed 's/-L//g'); do \
                  objdump -p $$d/libhdf5.so 2>/dev/null | sed -n 's/ *SONAME *//p'; done | head -1)
+# libnlopt is loaded when an optimisation needs it (src/sweep/nlopt_api.c):
+# its soname found here
+NLOPT_SONAME := $(shell f=$$(pkg-config --variable=libdir nlopt 2>/dev/null); \
+                 for d in $$f /usr/lib/$$($(CC) -print-multiarch 2>/dev/null); do \
+                 objdump -p $$d/libnlopt.so 2>/dev/null | sed -n 's/ *SONAME *//p'; done | head -1)
 # the anguilla program links Debian's libhdf5.a in where it is (app/h5linked.c:
 # no load of the shared library and its 35 dependencies per hdf5 run);
 # HDF5_LINKED= (empty) keeps the load for the program too
@@ -29,8 +34,8 @@ APP_LIB  = $(shell p=$$($(CC) -print-file-name=lib$(1).a); [ -f "$$p" ] && echo 
 APP_LIBS := $(if $(HDF5_LINKED),$(HDF5_LINKED) $(call APP_LIB,sz) $(call APP_LIB,aec) $(call APP_LIB,z)) \
             $(call APP_LIB,yaml) $(call APP_LIB,gsl) $(call APP_LIB,gslcblas)
 APP_LDFLAGS ?= -no-pie
-override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS) $(if $(HDF5_SONAME),-DAN_HDF5_SONAME='"$(HDF5_SONAME)"')
-LDLIBS   = -lyaml -lgsl -lgslcblas -lnlopt -ldl -lm -pthread
+override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS) $(if $(HDF5_SONAME),-DAN_HDF5_SONAME='"$(HDF5_SONAME)"') $(if $(NLOPT_SONAME),-DAN_NLOPT_SONAME='"$(NLOPT_SONAME)"')
+LDLIBS   = -lyaml -lgsl -lgslcblas -ldl -lm -pthread
 BUILD   ?= build
 # the shared library: libanguilla.so.$(SOVER) -> libanguilla.so.$(VERSION)
 VERSION := $(shell sed -n 's/^\#define AN_VERSION "\(.*\)"/\1/p' include/anguilla/config.h)
