@@ -13,112 +13,19 @@
  * (H5Dget_offset), the columns side by side in one write.  A run that ends
  * early, with other rows, has its file written whole at the end.  Read back
  * by an_hdf5_read_table and an_hdf5_read_attr (anguilla plot, the bindings). */
-#include <dlfcn.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <hdf5.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "anguilla.h"
-#include "h5api.h"
+#include "h5lib.h"
 #include "outdir.h"
-
-/* libhdf5: the program's own (h5api.h), or loaded when a run first needs it
- * (dlopen): linked into the library, its 35 libraries would cost every start
- * of a program that uses it 20 ms. */
-static struct {
-  struct an_h5_api f;
-  hid_t c_s1, f64le, native_double; /* H5T_C_S1, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE */
-  hid_t dcpl_class, fapl_class;     /* H5P_DATASET_CREATE, H5P_FILE_ACCESS */
-  int state;                        /* 0 not tried, 1 loaded, -1 not found */
-  char why[300];
-} h5;
-static pthread_once_t h5_once = PTHREAD_ONCE_INIT, h5_open_once = PTHREAD_ONCE_INIT;
-static int h5_open_rc; /* H5open's outcome (h5_open) */
-/* one thread in libhdf5 at a time (Debian's serial build is not thread-safe) */
-static pthread_mutex_t h5_lock = PTHREAD_MUTEX_INITIALIZER;
-
-#ifndef AN_HDF5_SONAME
-#define AN_HDF5_SONAME "libhdf5_serial.so.103"
-#endif
-
-/* The table's functions work and its type ids are read (after H5open).
- * libhdf5's teardown at exit is not registered (H5dont_atexit, before its
- * start; where another user started it first, it stays): after a close that
- * failed to write (a full disk), HDF5 1.10's teardown crashed on the
- * half-closed file, and at exit the memory is returned anyway. */
-static int h5_init(void) {
-  h5.f.H5dont_atexit();
-  if (h5.f.H5open() < 0) return -1;
-  h5.c_s1 = *h5.f.c_s1;
-  h5.f64le = *h5.f.f64le;
-  h5.native_double = *h5.f.native_double;
-  h5.dcpl_class = *h5.f.dcpl_class;
-  h5.fapl_class = *h5.f.fapl_class;
-  return 0;
-}
-
-/* libhdf5 started (h5_init, once). */
-static void h5_open(void) { h5_open_rc = h5_init(); }
-
-/* libhdf5: the program's (an_h5_linked), else dlopen'ed (the soname the
- * build found, then the usual ones) and what the sink uses resolved; not
- * yet started (h5_ready). */
-static void h5_load(void) {
-  if (&an_h5_linked) {
-    h5.f = an_h5_linked;
-    h5.state = 1;
-    return;
-  }
-  const char *names[] = {AN_HDF5_SONAME, "libhdf5_serial.so.103", "libhdf5.so.103",
-                         "libhdf5_serial.so", "libhdf5.so"};
-  void *lib = NULL;
-  for (size_t i = 0; !lib && i < sizeof names / sizeof names[0]; i++)
-    lib = dlopen(names[i], RTLD_LAZY | RTLD_LOCAL);
-  if (!lib) {
-    snprintf(h5.why, sizeof h5.why, "output.format: hdf5 needs libhdf5 (%s), not found: %s",
-             AN_HDF5_SONAME, dlerror());
-    h5.state = -1;
-    return;
-  }
-  int bad = 0;
-#define H5_RESOLVE(fn) bad |= !(*(void **)&h5.f.fn = dlsym(lib, #fn));
-  AN_H5_FUNCTIONS(H5_RESOLVE)
-#undef H5_RESOLVE
-  bad |= !(h5.f.c_s1 = dlsym(lib, "H5T_C_S1_g")) || !(h5.f.f64le = dlsym(lib, "H5T_IEEE_F64LE_g")) ||
-         !(h5.f.native_double = dlsym(lib, "H5T_NATIVE_DOUBLE_g")) ||
-         !(h5.f.dcpl_class = dlsym(lib, "H5P_CLS_DATASET_CREATE_ID_g")) ||
-         !(h5.f.fapl_class = dlsym(lib, "H5P_CLS_FILE_ACCESS_ID_g"));
-  if (bad) {
-    snprintf(h5.why, sizeof h5.why, "output.format: hdf5: %s lacks a function anguilla needs",
-             AN_HDF5_SONAME);
-    h5.state = -1;
-    return;
-  }
-  h5.state = 1;
-}
-
-/* libhdf5 there (loaded once); 0, or -1 with why in err. */
-static int h5_found(char *err, size_t errlen) {
-  pthread_once(&h5_once, h5_load);
-  if (h5.state == 1) return 0;
-  snprintf(err, errlen, "%s", h5.why);
-  return -1;
-}
-
-/* libhdf5 there and started (H5open, once: 1 ms, which a run does in its
- * first slice of work ahead); 0, or -1 with why in err. */
-static int h5_ready(char *err, size_t errlen) {
-  if (h5_found(err, errlen)) return -1;
-  pthread_once(&h5_open_once, h5_open);
-  if (!h5_open_rc) return 0;
-  snprintf(err, errlen, "output.format: hdf5: H5open failed");
-  return -1;
-}
 
 typedef struct {
   an_sink base;
@@ -134,10 +41,21 @@ typedef struct {
   int k, j;        /* the next table, and its next column (-1: its group) */
   hid_t file, group, dcpl;
   haddr_t *off[AN_NTAB]; /* where each column's doubles go (HADDR_UNDEF: none) */
+  pthread_mutex_t rows_mu; /* the memory tables: rows in, or read by the columns' slice */
+  _Atomic int rows_done;   /* every table has the rows its datasets were made for */
+  int cols_rc, cols_errno; /* the columns' slice: its outcome, for end */
 } hdf5_sink;
 
 /* The slices of run.h5 made ahead, in order. */
-enum { AHEAD_GIVEN_UP = -1, AHEAD_LIBRARY, AHEAD_FILE, AHEAD_TABLES, AHEAD_FLUSH, AHEAD_MADE };
+enum {
+  AHEAD_GIVEN_UP = -1,
+  AHEAD_LIBRARY, /* next: libhdf5 started */
+  AHEAD_FILE,    /* next: the file and its "config" */
+  AHEAD_TABLES,  /* next: a group, or a dataset */
+  AHEAD_FLUSH,   /* next: the metadata written */
+  AHEAD_MADE,    /* next, once the last row is in: the columns written */
+  AHEAD_WRITTEN  /* end adds the summary, closes and renames */
+};
 
 /* The file's metadata in blocks of this many bytes: the columns' data then
  * follow one another, written at the end in a few writes. */
@@ -193,27 +111,13 @@ char *an_run_summary_json(const an_run_summary *s, int with_wall) {
   return text_of(with_wall ? write_summary : write_summary_nowall, s);
 }
 
-/* Attribute name = the string value on object obj; 0 or -1. */
-static int put_string_attr(hid_t obj, const char *name, const char *value) {
-  hid_t ty = h5.f.H5Tcopy(h5.c_s1), sp = h5.f.H5Screate(H5S_SCALAR), a = -1;
-  int rc = -1;
-  if (ty >= 0 && sp >= 0 && h5.f.H5Tset_size(ty, H5T_VARIABLE) >= 0 &&
-      h5.f.H5Tset_cset(ty, H5T_CSET_UTF8) >= 0 &&
-      (a = h5.f.H5Acreate2(obj, name, ty, sp, H5P_DEFAULT, H5P_DEFAULT)) >= 0)
-    rc = h5.f.H5Awrite(a, ty, &value) < 0 ? -1 : 0;
-  if (a >= 0) h5.f.H5Aclose(a);
-  if (sp >= 0) h5.f.H5Sclose(sp);
-  if (ty >= 0) h5.f.H5Tclose(ty);
-  return rc;
-}
-
 /* Group k of the memory sink into file f: a dataset per column; 0 or -1. */
 static int write_table(hid_t f, const an_sink *mem, an_table k) {
   int nrow = 0, ncol = 0;
   const char *const *cols = NULL;
   const double *v = an_sink_memory_table(mem, k, &nrow, &ncol, &cols);
   if (!v) return 0; /* the run has no such table */
-  hid_t g = h5.f.H5Gcreate2(f, an_table_name(k), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  hid_t g = an_h5.f.H5Gcreate2(f, an_table_name(k), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (g < 0) return -1;
   size_t len = 1;
   for (int j = 0; j < ncol; j++) len += strlen(cols[j]) + 1;
@@ -223,23 +127,23 @@ static int write_table(hid_t f, const an_sink *mem, an_table k) {
   if (!rc) {
     names[0] = '\0';
     for (int j = 0; j < ncol; j++) strcat(strcat(names, j ? "," : ""), cols[j]);
-    rc = put_string_attr(g, "columns", names);
+    rc = an_h5_put_string(g, "columns", names);
   }
   hsize_t dim = (hsize_t)nrow;
   for (int j = 0; j < ncol && !rc; j++) {
     for (int i = 0; i < nrow; i++) col[i] = v[(size_t)i * (size_t)ncol + (size_t)j];
-    hid_t sp = h5.f.H5Screate_simple(1, &dim, NULL), d = -1;
+    hid_t sp = an_h5.f.H5Screate_simple(1, &dim, NULL), d = -1;
     rc = -1;
     if (sp >= 0 &&
-        (d = h5.f.H5Dcreate2(g, cols[j], h5.f64le, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) >= 0 &&
-        h5.f.H5Dwrite(d, h5.native_double, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) >= 0)
-      rc = put_string_attr(d, "units", unit_of(cols[j]));
-    if (d >= 0) h5.f.H5Dclose(d);
-    if (sp >= 0) h5.f.H5Sclose(sp);
+        (d = an_h5.f.H5Dcreate2(g, cols[j], an_h5.f64le, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) >= 0 &&
+        an_h5.f.H5Dwrite(d, an_h5.native_double, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) >= 0)
+      rc = an_h5_put_string(d, "units", unit_of(cols[j]));
+    if (d >= 0) an_h5.f.H5Dclose(d);
+    if (sp >= 0) an_h5.f.H5Sclose(sp);
   }
   free(names);
   free(col);
-  h5.f.H5Gclose(g);
+  an_h5.f.H5Gclose(g);
   return rc;
 }
 
@@ -271,10 +175,10 @@ static int put_in_place(int rc, const char *tmp, const char *fin, char *err, siz
 
 /* Close what was made ahead and remove the file: end writes it whole. */
 static void ahead_drop(hdf5_sink *o) {
-  if (o->group >= 0) h5.f.H5Gclose(o->group);
-  if (o->dcpl >= 0) h5.f.H5Pclose(o->dcpl);
+  if (o->group >= 0) an_h5.f.H5Gclose(o->group);
+  if (o->dcpl >= 0) an_h5.f.H5Pclose(o->dcpl);
   if (o->file >= 0) {
-    h5.f.H5Fclose(o->file);
+    an_h5.f.H5Fclose(o->file);
     char tmp[4200], fin[4200];
     file_names(o, tmp, fin, sizeof tmp);
     unlink(tmp);
@@ -291,13 +195,13 @@ static void ahead_drop(hdf5_sink *o) {
  * "units"; where its doubles go in *off (HADDR_UNDEF when n is 0).  0 or -1. */
 static int make_dataset(hid_t g, hid_t dcpl, const char *name, long long n, haddr_t *off) {
   hsize_t dim = (hsize_t)n;
-  hid_t sp = h5.f.H5Screate_simple(1, &dim, NULL), d = -1;
-  if (sp >= 0) d = h5.f.H5Dcreate2(g, name, h5.f64le, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-  if (sp >= 0) h5.f.H5Sclose(sp);
-  int rc = d < 0 || put_string_attr(d, "units", unit_of(name));
-  if (!rc) *off = h5.f.H5Dget_offset(d);
+  hid_t sp = an_h5.f.H5Screate_simple(1, &dim, NULL), d = -1;
+  if (sp >= 0) d = an_h5.f.H5Dcreate2(g, name, an_h5.f64le, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  if (sp >= 0) an_h5.f.H5Sclose(sp);
+  int rc = d < 0 || an_h5_put_string(d, "units", unit_of(name));
+  if (!rc) *off = an_h5.f.H5Dget_offset(d);
   if (!rc && n > 0 && *off == HADDR_UNDEF) rc = -1;
-  if (d >= 0 && h5.f.H5Dclose(d) < 0) rc = -1;
+  if (d >= 0 && an_h5.f.H5Dclose(d) < 0) rc = -1;
   return rc ? -1 : 0;
 }
 
@@ -306,17 +210,17 @@ static int make_dataset(hid_t g, hid_t dcpl, const char *name, long long n, hadd
 static int ahead_file(hdf5_sink *o) {
   char tmp[4200], fin[4200];
   file_names(o, tmp, fin, sizeof tmp);
-  h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported by end, one line */
-  hid_t fapl = h5.f.H5Pcreate(h5.fapl_class);
+  an_h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported by end, one line */
+  hid_t fapl = an_h5.f.H5Pcreate(an_h5.fapl_class);
   if (fapl < 0) return -1;
-  if (h5.f.H5Pset_meta_block_size(fapl, META_BLOCK) >= 0)
-    o->file = h5.f.H5Fcreate(tmp, 0x0002u /* H5F_ACC_TRUNC */, H5P_DEFAULT, fapl);
-  h5.f.H5Pclose(fapl);
-  if (o->file < 0 || (o->dcpl = h5.f.H5Pcreate(h5.dcpl_class)) < 0 ||
-      h5.f.H5Pset_alloc_time(o->dcpl, H5D_ALLOC_TIME_EARLY) < 0 ||
-      h5.f.H5Pset_fill_time(o->dcpl, H5D_FILL_TIME_NEVER) < 0)
+  if (an_h5.f.H5Pset_meta_block_size(fapl, META_BLOCK) >= 0)
+    o->file = an_h5.f.H5Fcreate(tmp, 0x0002u /* H5F_ACC_TRUNC */, H5P_DEFAULT, fapl);
+  an_h5.f.H5Pclose(fapl);
+  if (o->file < 0 || (o->dcpl = an_h5.f.H5Pcreate(an_h5.dcpl_class)) < 0 ||
+      an_h5.f.H5Pset_alloc_time(o->dcpl, H5D_ALLOC_TIME_EARLY) < 0 ||
+      an_h5.f.H5Pset_fill_time(o->dcpl, H5D_FILL_TIME_NEVER) < 0)
     return -1;
-  return put_string_attr(o->file, "config", o->config);
+  return an_h5_put_string(o->file, "config", o->config);
 }
 
 /* Table k's next part: its group and "columns" (o->j < 0), else its next
@@ -334,63 +238,20 @@ static int ahead_table(hdf5_sink *o, int k) {
     }
     names[0] = '\0';
     for (int j = 0; j < nc; j++) strcat(strcat(names, j ? "," : ""), cols[j]);
-    o->group = h5.f.H5Gcreate2(o->file, an_table_name(k), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    int bad = o->group < 0 || put_string_attr(o->group, "columns", names);
+    o->group = an_h5.f.H5Gcreate2(o->file, an_table_name(k), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    int bad = o->group < 0 || an_h5_put_string(o->group, "columns", names);
     free(names);
     o->j = 0;
     return bad ? -1 : 0;
   }
   if (make_dataset(o->group, o->dcpl, cols[o->j], o->lay.rows[k], &o->off[k][o->j])) return -1;
   if (++o->j == nc) {
-    int bad = h5.f.H5Gclose(o->group) < 0;
+    int bad = an_h5.f.H5Gclose(o->group) < 0;
     o->group = -1;
     o->k++;
     o->j = -1;
     return bad ? -1 : 0;
   }
-  return 0;
-}
-
-/* The next slice of run.h5 made ahead (AHEAD_*): libhdf5 started (1 ms);
- * the file and its "config"; a table's group and "columns"; one dataset;
- * then the metadata written.  1 when it did one, 0 when all is made or it
- * was given up (a table of unknown rows, an error, a big-endian host). */
-static int ahead_slice(hdf5_sink *o) {
-  char why[300];
-  switch (o->ahead) {
-  case AHEAD_LIBRARY:
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-    if (h5_ready(why, sizeof why)) { /* end reports it */
-#else
-    { /* the columns are written as they are in memory, into little-endian datasets */
-#endif
-      o->ahead = AHEAD_GIVEN_UP;
-      return 0;
-    }
-    o->ahead = AHEAD_FILE;
-    return 1;
-  case AHEAD_FILE:
-    o->ahead = AHEAD_TABLES;
-    o->k = 0;
-    o->j = -1;
-    if (ahead_file(o)) break;
-    return 1;
-  case AHEAD_TABLES:
-    while (o->k < AN_NTAB && !o->lay.ncol[o->k]) o->k++;
-    if (o->k == AN_NTAB) {
-      o->ahead = AHEAD_FLUSH;
-      return 1;
-    }
-    if (o->lay.rows[o->k] < 0 || ahead_table(o, o->k)) break;
-    return 1;
-  case AHEAD_FLUSH: /* end has the summary, the rows and the rename left */
-    if (h5.f.H5Fflush(o->file, H5F_SCOPE_LOCAL) < 0) break;
-    o->ahead = AHEAD_MADE;
-    return 1;
-  default:
-    return 0;
-  }
-  ahead_drop(o);
   return 0;
 }
 
@@ -476,19 +337,85 @@ out:;
   return rc;
 }
 
-/* The summary, the file closed, the rows written into the datasets made
- * ahead, then renamed into place; 0 or -1 (the file removed). */
+/* Once every table has its rows: each column's doubles written at its
+ * place (write_columns), the outcome kept for end; 1 when done here, 0
+ * while rows are missing or the loop's thread is adding one. */
+static int ahead_columns(hdf5_sink *o) {
+  if (!atomic_load(&o->rows_done) || pthread_mutex_trylock(&o->rows_mu)) return 0;
+  int done = ahead_fits(o);
+  if (done) {
+    char tmp[4200], fin[4200];
+    file_names(o, tmp, fin, sizeof tmp);
+    errno = 0;
+    o->cols_rc = write_columns(o, tmp);
+    o->cols_errno = errno;
+    o->ahead = AHEAD_WRITTEN;
+  }
+  pthread_mutex_unlock(&o->rows_mu);
+  return done;
+}
+
+/* The next slice of run.h5 made ahead (AHEAD_*): libhdf5 started (1 ms);
+ * the file and its "config"; a table's group and "columns"; one dataset;
+ * then the metadata written.  1 when it did one, 0 when all is made or it
+ * was given up (a table of unknown rows, an error, a big-endian host). */
+static int ahead_slice(hdf5_sink *o) {
+  char why[300];
+  switch (o->ahead) {
+  case AHEAD_LIBRARY:
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    if (an_h5_ready(why, sizeof why)) { /* end reports it */
+#else
+    { /* the columns are written as they are in memory, into little-endian datasets */
+#endif
+      o->ahead = AHEAD_GIVEN_UP;
+      return 0;
+    }
+    o->ahead = AHEAD_FILE;
+    return 1;
+  case AHEAD_FILE:
+    o->ahead = AHEAD_TABLES;
+    o->k = 0;
+    o->j = -1;
+    if (ahead_file(o)) break;
+    return 1;
+  case AHEAD_TABLES:
+    while (o->k < AN_NTAB && !o->lay.ncol[o->k]) o->k++;
+    if (o->k == AN_NTAB) {
+      o->ahead = AHEAD_FLUSH;
+      return 1;
+    }
+    if (o->lay.rows[o->k] < 0 || ahead_table(o, o->k)) break;
+    return 1;
+  case AHEAD_FLUSH:
+    if (an_h5.f.H5Fflush(o->file, H5F_SCOPE_LOCAL) < 0) break;
+    o->ahead = AHEAD_MADE;
+    return 1;
+  case AHEAD_MADE: /* the rows' own slice: not HDF5's, but after the datasets are placed */
+    return ahead_columns(o);
+  default:
+    return 0;
+  }
+  ahead_drop(o);
+  return 0;
+}
+
+/* The summary and the file closed (its columns written, AHEAD_WRITTEN), then
+ * renamed into place; 0 or -1 (the file removed). */
 static int ahead_write(hdf5_sink *o, const an_run_summary *sum, char *err, size_t errlen) {
   char tmp[4200], fin[4200];
   file_names(o, tmp, fin, sizeof tmp);
   char *json = an_run_summary_json(sum, 1);
   errno = 0;
-  int rc = json ? put_string_attr(o->file, "summary", json) : -1;
+  int rc = json ? an_h5_put_string(o->file, "summary", json) : -1;
   free(json);
-  h5.f.H5Pclose(o->dcpl);
-  if (h5.f.H5Fclose(o->file) < 0) rc = -1;
+  an_h5.f.H5Pclose(o->dcpl);
+  if (an_h5.f.H5Fclose(o->file) < 0) rc = -1;
   o->file = o->dcpl = -1;
-  if (!rc) rc = write_columns(o, tmp);
+  if (!rc && o->cols_rc) {
+    rc = -1;
+    errno = o->cols_errno;
+  }
   int e = errno;
   ahead_drop(o); /* the offsets: nothing else is open */
   errno = e;
@@ -499,9 +426,9 @@ static int ahead_write(hdf5_sink *o, const an_run_summary *sum, char *err, size_
  * waiting when another thread holds it (an_sink.idle never waits). */
 static int h5_idle(an_sink *s) {
   hdf5_sink *o = (hdf5_sink *)s;
-  if (pthread_mutex_trylock(&h5_lock)) return 0;
+  if (pthread_mutex_trylock(&an_h5_lock)) return 0;
   int more = ahead_slice(o);
-  pthread_mutex_unlock(&h5_lock);
+  pthread_mutex_unlock(&an_h5_lock);
   return more;
 }
 
@@ -509,7 +436,7 @@ static int h5_idle(an_sink *s) {
 static int h5_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, char *err,
                     size_t errlen) {
   hdf5_sink *o = (hdf5_sink *)s;
-  if (h5_found(err, errlen)) return -1; /* before anything is made; started ahead */
+  if (an_h5_found(err, errlen)) return -1; /* before anything is made; started ahead */
   if ((o->lock = an_outdir_lock(o->dir, err, errlen)) < 0) return -1;
   free(o->config);
   if (!(o->config = an_config_yaml(cfg))) {
@@ -526,22 +453,26 @@ static int h5_begin(an_sink *s, const an_run_layout *lay, const an_config *cfg, 
 static int h5_rows(an_sink *s, an_table k, int nrow, const double *v, char *err,
                    size_t errlen) {
   hdf5_sink *o = (hdf5_sink *)s;
-  return o->mem->rows(o->mem, k, nrow, v, err, errlen);
+  pthread_mutex_lock(&o->rows_mu);
+  int rc = o->mem->rows(o->mem, k, nrow, v, err, errlen);
+  atomic_store(&o->rows_done, !rc && ahead_fits(o));
+  pthread_mutex_unlock(&o->rows_mu);
+  return rc;
 }
 
 /* Write run.h5 under its temporary name, then rename it into place. */
 static int h5_write(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
   hdf5_sink *o = (hdf5_sink *)s;
-  if (h5_ready(err, errlen)) return -1;
+  if (an_h5_ready(err, errlen)) return -1;
   char tmp[4200], fin[4200];
   file_names(o, tmp, fin, sizeof tmp);
   char *json = an_run_summary_json(sum, 1);
-  h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported here, one line */
-  hid_t f = json ? h5.f.H5Fcreate(tmp, 0x0002u /* H5F_ACC_TRUNC */, H5P_DEFAULT, H5P_DEFAULT) : -1;
-  int rc = f < 0 || put_string_attr(f, "config", o->config) ||
-           put_string_attr(f, "summary", json);
+  an_h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported here, one line */
+  hid_t f = json ? an_h5.f.H5Fcreate(tmp, 0x0002u /* H5F_ACC_TRUNC */, H5P_DEFAULT, H5P_DEFAULT) : -1;
+  int rc = f < 0 || an_h5_put_string(f, "config", o->config) ||
+           an_h5_put_string(f, "summary", json);
   for (int k = 0; k < AN_NTAB && !rc; k++) rc = write_table(f, o->mem, (an_table)k);
-  if (f >= 0 && h5.f.H5Fclose(f) < 0) rc = -1;
+  if (f >= 0 && an_h5.f.H5Fclose(f) < 0) rc = -1;
   free(json);
   return put_in_place(rc, tmp, fin, err, errlen);
 }
@@ -551,16 +482,16 @@ static int h5_write(an_sink *s, const an_run_summary *sum, char *err, size_t err
  * (h5_write).  Holding the library's lock. */
 static int h5_end(an_sink *s, const an_run_summary *sum, char *err, size_t errlen) {
   hdf5_sink *o = (hdf5_sink *)s;
-  pthread_mutex_lock(&h5_lock);
+  pthread_mutex_lock(&an_h5_lock);
   while (ahead_slice(o)) {}
   int rc;
-  if (o->ahead == AHEAD_MADE && ahead_fits(o)) {
+  if (o->ahead == AHEAD_WRITTEN && ahead_fits(o)) {
     rc = ahead_write(o, sum, err, errlen);
   } else {
     ahead_drop(o);
     rc = h5_write(s, sum, err, errlen);
   }
-  pthread_mutex_unlock(&h5_lock);
+  pthread_mutex_unlock(&an_h5_lock);
   return rc;
 }
 
@@ -568,13 +499,14 @@ static int h5_end(an_sink *s, const an_run_summary *sum, char *err, size_t errle
 static void h5_destroy(an_sink *s) {
   hdf5_sink *o = (hdf5_sink *)s;
   if (o->ahead > AHEAD_LIBRARY) { /* begun, never ended: the file made ahead removed */
-    pthread_mutex_lock(&h5_lock);
+    pthread_mutex_lock(&an_h5_lock);
     ahead_drop(o);
-    pthread_mutex_unlock(&h5_lock);
+    pthread_mutex_unlock(&an_h5_lock);
   }
   an_sink_free(o->mem);
   free(o->config);
   if (o->lock >= 0) close(o->lock);
+  pthread_mutex_destroy(&o->rows_mu);
   free(o);
 }
 
@@ -595,131 +527,8 @@ an_sink *an_sink_hdf5(const char *dir, char *err, size_t errlen) {
   o->base.idle = h5_idle;
   o->lock = -1;
   o->ahead = AHEAD_GIVEN_UP;
+  pthread_mutex_init(&o->rows_mu, NULL);
   o->group = o->dcpl = o->file = -1;
   snprintf(o->dir, sizeof o->dir, "%s", dir);
   return &o->base;
-}
-
-/* ----------------------------------------------------------------- reading */
-
-/* The string attribute name of object obj (malloc'd), or NULL. */
-static char *get_string_attr(hid_t obj, const char *name) {
-  if (h5.f.H5Aexists(obj, name) <= 0) return NULL;
-  hid_t a = h5.f.H5Aopen(obj, name, H5P_DEFAULT), ty = a >= 0 ? h5.f.H5Aget_type(a) : -1, mt = -1;
-  char *out = NULL;
-  if (ty >= 0 && h5.f.H5Tget_class(ty) == H5T_STRING && h5.f.H5Tis_variable_str(ty) > 0) {
-    mt = h5.f.H5Tcopy(h5.c_s1);
-    h5.f.H5Tset_size(mt, H5T_VARIABLE);
-    h5.f.H5Tset_cset(mt, h5.f.H5Tget_cset(ty));
-    char *p = NULL;
-    if (h5.f.H5Aread(a, mt, &p) >= 0 && p) {
-      out = strdup(p);
-      h5.f.H5free_memory(p);
-    }
-  }
-  if (mt >= 0) h5.f.H5Tclose(mt);
-  if (ty >= 0) h5.f.H5Tclose(ty);
-  if (a >= 0) h5.f.H5Aclose(a);
-  return out;
-}
-
-/* Attribute name ("config", "summary") of the root of run file path, malloc'd;
- * NULL with a message in err. */
-char *an_hdf5_read_attr(const char *path, const char *name, char *err, size_t errlen) {
-  if (h5_ready(err, errlen)) return NULL;
-  pthread_mutex_lock(&h5_lock);
-  h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-  hid_t f = h5.f.H5Fopen(path, 0x0000u /* H5F_ACC_RDONLY */, H5P_DEFAULT);
-  char *s = f >= 0 ? get_string_attr(f, name) : NULL;
-  if (f >= 0) h5.f.H5Fclose(f);
-  pthread_mutex_unlock(&h5_lock);
-  if (f < 0) {
-    snprintf(err, errlen, "%s: not an HDF5 file that can be read", path);
-    return NULL;
-  }
-  if (!s) snprintf(err, errlen, "%s: no string attribute '%s' at the root", path, name);
-  return s;
-}
-
-/* Table k of run file path: *nrow x *ncol doubles, row-major, and the column
- * names (*cols, one malloc'd block, an array of ncol pointers then the
- * text), both released with free.  0; 1 when the file has no such table;
- * -1 with a message in err. */
-static int read_table(const char *path, an_table k, int *nrow, int *ncol, char ***cols,
-                      double **v, char *err, size_t errlen) {
-  h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-  hid_t f = h5.f.H5Fopen(path, 0x0000u /* H5F_ACC_RDONLY */, H5P_DEFAULT);
-  if (f < 0) {
-    snprintf(err, errlen, "%s: not an HDF5 file that can be read", path);
-    return -1;
-  }
-  const char *gname = an_table_name(k);
-  if (h5.f.H5Lexists(f, gname, H5P_DEFAULT) <= 0) { h5.f.H5Fclose(f); return 1; }
-  hid_t g = h5.f.H5Gopen2(f, gname, H5P_DEFAULT);
-  char *names = g >= 0 ? get_string_attr(g, "columns") : NULL;
-  int rc = -1;
-  if (!names) {
-    snprintf(err, errlen, "%s: group %s: no attribute 'columns'", path, gname);
-    goto out;
-  }
-  int n = 1;
-  for (const char *p = names; *p; p++) n += *p == ',';
-  size_t tl = strlen(names) + 1;
-  char **c = malloc(sizeof(char *) * (size_t)n + tl);
-  if (!c) { snprintf(err, errlen, "out of memory"); goto out; }
-  char *text = memcpy((char *)(c + n), names, tl);
-  for (int j = 0; j < n; j++) {
-    c[j] = text;
-    text += strcspn(text, ",");
-    if (*text) *text++ = '\0';
-  }
-  *cols = c;
-  *ncol = n;
-  for (int j = 0; j < n; j++) {
-    hid_t d = h5.f.H5Dopen2(g, c[j], H5P_DEFAULT), sp = d >= 0 ? h5.f.H5Dget_space(d) : -1;
-    hsize_t dim = 0;
-    int ok = sp >= 0 && h5.f.H5Sget_simple_extent_ndims(sp) == 1 &&
-             h5.f.H5Sget_simple_extent_dims(sp, &dim, NULL) == 1;
-    if (ok && j == 0) {
-      *nrow = (int)dim;
-      if (!(*v = malloc(sizeof(double) * (dim ? dim : 1) * (size_t)n))) ok = 0;
-    }
-    double *col = ok && (int)dim == *nrow ? malloc(sizeof(double) * (dim ? dim : 1)) : NULL;
-    ok = col && h5.f.H5Dread(d, h5.native_double, H5S_ALL, H5S_ALL, H5P_DEFAULT, col) >= 0;
-    for (hsize_t i = 0; ok && i < dim; i++) (*v)[i * (size_t)n + (size_t)j] = col[i];
-    free(col);
-    if (sp >= 0) h5.f.H5Sclose(sp);
-    if (d >= 0) h5.f.H5Dclose(d);
-    if (!ok) {
-      snprintf(err, errlen, "%s: %s/%s: not a readable 1-D dataset of %d numbers", path, gname,
-               c[j], *nrow);
-      goto out;
-    }
-  }
-  rc = 0;
-out:
-  if (rc) {
-    free(*cols);
-    free(*v);
-    *cols = NULL;
-    *v = NULL;
-    *nrow = *ncol = 0;
-  }
-  free(names);
-  if (g >= 0) h5.f.H5Gclose(g);
-  h5.f.H5Fclose(f);
-  return rc;
-}
-
-/* read_table holding the library's lock. */
-int an_hdf5_read_table(const char *path, an_table k, int *nrow, int *ncol, char ***cols,
-                       double **v, char *err, size_t errlen) {
-  *nrow = *ncol = 0;
-  *cols = NULL;
-  *v = NULL;
-  if (h5_ready(err, errlen)) return -1;
-  pthread_mutex_lock(&h5_lock);
-  int rc = read_table(path, k, nrow, ncol, cols, v, err, errlen);
-  pthread_mutex_unlock(&h5_lock);
-  return rc;
 }

@@ -19,6 +19,7 @@
 #define SPIN_NS 200000LL /* spin this long before sleeping */
 #define AHEAD_IDLE 32    /* states ahead of the loop's thread past which the trajectory's does sink work */
 #define GO_SPIN_NS 5000000LL /* the new thread spins this long for its system (a wake costs 0.1 to 1 ms) */
+#define TAIL_SPIN_NS 5000000LL /* the trajectory made, it waits this long for more of the sink's work */
 
 typedef struct {
   an_pipe_kind kind;
@@ -144,15 +145,16 @@ static void *trajectory(void *arg) {
     an_sink *w = atomic_load(&p->sink);
     if (w && w->idle && atomic_load(&p->head) - atomic_load(&p->tail) > AHEAD_IDLE) w->idle(w);
   }
-  /* the trajectory made, while the loop's thread catches up: the sink's work
-   * ahead, as long as some comes within SPIN_NS */
+  /* the trajectory made, while the loop's thread catches up and sums up the
+   * run: the sink's work ahead, until the loop ends this thread (some, the
+   * rows' own, comes only with the last row), or none came for TAIL_SPIN_NS */
   an_sink *k = atomic_load(&p->sink);
   long long t0 = now_ns();
   while (k && k->idle && !atomic_load(&p->quit)) {
     if (k->idle(k)) {
       t0 = now_ns();
     } else {
-      if (now_ns() - t0 > SPIN_NS) break;
+      if (now_ns() - t0 > TAIL_SPIN_NS) break;
       for (int i = 0; i < 64; i++) relax();
     }
   }

@@ -338,9 +338,9 @@ int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
   if (L.pipe) an_pipe_sink(L.pipe, sink);
   double w0 = wall_now();
   time_loop(&L);
+  summarise(&L, sum, wall_now() - w0); /* meanwhile the trajectory's thread does the sink's last work ahead */
   an_pipe_end(L.pipe);
   L.pipe = NULL;
-  summarise(&L, sum, wall_now() - w0);
   rc = sum->outcome == AN_RUN_OK ? 0 : 1;
   if (sink && sink->end(sink, sum, err, errlen)) {
     if (sum->outcome == AN_RUN_OK || sum->outcome == AN_RUN_FAILED) {
