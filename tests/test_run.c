@@ -166,9 +166,10 @@ static void test_write_failure_continuous(void **state) { check_write_failure(*s
 static void test_write_failure_discrete(void **state) { check_write_failure(*state, 1); }
 
 /* 1. The same with output.format hdf5: run.h5, made ahead while the run
- *    goes, cannot reach its size at the end (closed, its columns written);
- *    the one line names run.h5 and the reason, .run.h5.tmp is removed, and
- *    the run.h5 before is left byte for byte. */
+ *    goes, cannot reach its size; the one line (and no libhdf5 error stack,
+ *    which the second thread printed) names run.h5 and the reason, the
+ *    program exits 1 (it crashed in libhdf5's teardown at exit), .run.h5.tmp
+ *    is removed, and the run.h5 before is left byte for byte. */
 static void test_write_failure_hdf5(void **state) {
   const fx *f = *state;
   char cfg[PATH_LEN], out[PATH_LEN], p[PATH_LEN];
@@ -189,6 +190,8 @@ static void test_write_failure_hdf5(void **state) {
   char *err = captured(f, "stderr.txt"), *so = captured(f, "stdout.txt");
   if (!strstr(err, "run.h5: cannot write") || !strstr(err, "File too large"))
     fail_msg("stderr: %s", err);
+  if (strchr(err, '\n') != strrchr(err, '\n')) /* libhdf5's own error stack, from a thread */
+    fail_msg("more than one line on stderr: %s", err);
   if (strstr(so, "final position")) fail_msg("a success report after a write failure: %s", so);
   free(err);
   free(so);

@@ -3,6 +3,7 @@
  * one thread in it at a time; string attributes. */
 #include <dlfcn.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,13 +23,21 @@ pthread_mutex_t an_h5_lock = PTHREAD_MUTEX_INITIALIZER;
 #define AN_HDF5_SONAME "libhdf5_serial.so.103"
 #endif
 
-/* The table's functions work and its type ids are read (after H5open).
- * libhdf5's teardown at exit is not registered (H5dont_atexit, before its
- * start; where another user started it first, it stays): after a close that
- * failed to write (a full disk), HDF5 1.10's teardown crashed on the
- * half-closed file, and at exit the memory is returned anyway. */
+/* A file's close failed (h5_teardown). */
+static _Atomic int close_failed;
+
+/* libhdf5's teardown at exit (H5close), unless a close failed: after a close
+ * that failed to write (a full disk), HDF5 1.10's teardown crashed on the
+ * half-closed file (its memory then goes with the process). */
+static void h5_teardown(void) {
+  if (!atomic_load(&close_failed)) an_h5.f.H5close();
+}
+
+/* The table's functions work and its type ids are read (after H5open), with
+ * libhdf5's own teardown at exit replaced by h5_teardown (H5dont_atexit,
+ * before its start; where another user started it first, theirs stays). */
 static int h5_init(void) {
-  an_h5.f.H5dont_atexit();
+  if (an_h5.f.H5dont_atexit() >= 0) atexit(h5_teardown);
   if (an_h5.f.H5open() < 0) return -1;
   an_h5.c_s1 = *an_h5.f.c_s1;
   an_h5.f64le = *an_h5.f.f64le;
@@ -129,4 +138,11 @@ char *an_h5_get_string(hid_t obj, const char *name) {
   if (ty >= 0) an_h5.f.H5Tclose(ty);
   if (a >= 0) an_h5.f.H5Aclose(a);
   return out;
+}
+
+/* H5Fclose(f), a failure remembered (h5_teardown); its result. */
+herr_t an_h5_fclose(hid_t f) {
+  herr_t rc = an_h5.f.H5Fclose(f);
+  if (rc < 0) atomic_store(&close_failed, 1);
+  return rc;
 }

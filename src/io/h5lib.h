@@ -29,5 +29,7 @@ int an_h5_ready(char *err, size_t errlen);
 int an_h5_put_string(hid_t obj, const char *name, const char *value);
 /* The string attribute name of object obj (malloc'd), or NULL. */
 char *an_h5_get_string(hid_t obj, const char *name);
+/* H5Fclose(f); a failure keeps libhdf5's teardown at exit from running. */
+herr_t an_h5_fclose(hid_t f);
 
 #endif

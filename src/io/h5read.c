@@ -15,7 +15,7 @@ char *an_hdf5_read_attr(const char *path, const char *name, char *err, size_t er
   an_h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
   hid_t f = an_h5.f.H5Fopen(path, 0x0000u /* H5F_ACC_RDONLY */, H5P_DEFAULT);
   char *s = f >= 0 ? an_h5_get_string(f, name) : NULL;
-  if (f >= 0) an_h5.f.H5Fclose(f);
+  if (f >= 0) an_h5_fclose(f);
   pthread_mutex_unlock(&an_h5_lock);
   if (f < 0) {
     snprintf(err, errlen, "%s: not an HDF5 file that can be read", path);
@@ -38,7 +38,7 @@ static int read_table(const char *path, an_table k, int *nrow, int *ncol, char *
     return -1;
   }
   const char *gname = an_table_name(k);
-  if (an_h5.f.H5Lexists(f, gname, H5P_DEFAULT) <= 0) { an_h5.f.H5Fclose(f); return 1; }
+  if (an_h5.f.H5Lexists(f, gname, H5P_DEFAULT) <= 0) { an_h5_fclose(f); return 1; }
   hid_t g = an_h5.f.H5Gopen2(f, gname, H5P_DEFAULT);
   char *names = g >= 0 ? an_h5_get_string(g, "columns") : NULL;
   int rc = -1;
@@ -91,7 +91,7 @@ out:
   }
   free(names);
   if (g >= 0) an_h5.f.H5Gclose(g);
-  an_h5.f.H5Fclose(f);
+  an_h5_fclose(f);
   return rc;
 }
 

@@ -175,10 +175,11 @@ static int put_in_place(int rc, const char *tmp, const char *fin, char *err, siz
 
 /* Close what was made ahead and remove the file: end writes it whole. */
 static void ahead_drop(hdf5_sink *o) {
+  if (o->file >= 0) an_h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* this thread's setting too */
   if (o->group >= 0) an_h5.f.H5Gclose(o->group);
   if (o->dcpl >= 0) an_h5.f.H5Pclose(o->dcpl);
   if (o->file >= 0) {
-    an_h5.f.H5Fclose(o->file);
+    an_h5_fclose(o->file);
     char tmp[4200], fin[4200];
     file_names(o, tmp, fin, sizeof tmp);
     unlink(tmp);
@@ -210,7 +211,6 @@ static int make_dataset(hid_t g, hid_t dcpl, const char *name, long long n, hadd
 static int ahead_file(hdf5_sink *o) {
   char tmp[4200], fin[4200];
   file_names(o, tmp, fin, sizeof tmp);
-  an_h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported by end, one line */
   hid_t fapl = an_h5.f.H5Pcreate(an_h5.fapl_class);
   if (fapl < 0) return -1;
   if (an_h5.f.H5Pset_meta_block_size(fapl, META_BLOCK) >= 0)
@@ -361,6 +361,9 @@ static int ahead_columns(hdf5_sink *o) {
  * was given up (a table of unknown rows, an error, a big-endian host). */
 static int ahead_slice(hdf5_sink *o) {
   char why[300];
+  /* errors are reported by end, one line: libhdf5's own print is off, on
+   * every thread (Debian's build keeps the setting per thread) */
+  if (o->ahead > AHEAD_LIBRARY) an_h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
   switch (o->ahead) {
   case AHEAD_LIBRARY:
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
@@ -404,13 +407,14 @@ static int ahead_slice(hdf5_sink *o) {
  * renamed into place; 0 or -1 (the file removed). */
 static int ahead_write(hdf5_sink *o, const an_run_summary *sum, char *err, size_t errlen) {
   char tmp[4200], fin[4200];
+  an_h5.f.H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* this thread's setting too */
   file_names(o, tmp, fin, sizeof tmp);
   char *json = an_run_summary_json(sum, 1);
   errno = 0;
   int rc = json ? an_h5_put_string(o->file, "summary", json) : -1;
   free(json);
   an_h5.f.H5Pclose(o->dcpl);
-  if (an_h5.f.H5Fclose(o->file) < 0) rc = -1;
+  if (an_h5_fclose(o->file) < 0) rc = -1;
   o->file = o->dcpl = -1;
   if (!rc && o->cols_rc) {
     rc = -1;
@@ -472,7 +476,7 @@ static int h5_write(an_sink *s, const an_run_summary *sum, char *err, size_t err
   int rc = f < 0 || an_h5_put_string(f, "config", o->config) ||
            an_h5_put_string(f, "summary", json);
   for (int k = 0; k < AN_NTAB && !rc; k++) rc = write_table(f, o->mem, (an_table)k);
-  if (f >= 0 && an_h5.f.H5Fclose(f) < 0) rc = -1;
+  if (f >= 0 && an_h5_fclose(f) < 0) rc = -1;
   free(json);
   return put_in_place(rc, tmp, fin, err, errlen);
 }
