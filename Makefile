@@ -202,7 +202,7 @@ examples: $(BUILD)/anguilla
 # build-fuzz/corpus; fuzz-smoke: the same for 10 s each.
 SAN_FLAGS     = -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 SAN_ENV       = ASAN_OPTIONS=exitcode=86:detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:exitcode=86 \
-                LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp
+                LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
 FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 60
 FUZZ_BUILD   ?= build-fuzz
