@@ -94,11 +94,12 @@ struct an_sink {
   /* optional (NULL: none): a slice of the work end would do, done ahead
    * with two threads (an_run_options.threads): by the loop's thread while
    * it waits for the trajectory's, and by the trajectory's when it is well
-   * ahead or done, while rows may run on the other (the sink keeps its own
-   * lock, and idle never waits for it: 0 while the other thread holds it);
-   * returns 1 when it did some (call it again), 0 when none is there now.  The hdf5
-   * sink makes run.h5's file, groups and datasets there; the files sink
-   * formats the CSV rows waiting. */
+   * ahead or done, until the loop has summed up the run, while rows may run
+   * on the other (the sink keeps its own lock, and idle never waits for it:
+   * 0 while the other thread holds it); returns 1 when it did some (call it
+   * again), 0 when none is there now.  The hdf5 sink makes run.h5's file,
+   * groups and datasets there and, once the last row is in, writes the
+   * columns; the files sink formats the CSV rows waiting. */
   int (*idle)(an_sink *s);
 };
 

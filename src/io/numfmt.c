@@ -23,6 +23,17 @@
 
 #include "numfmt.h"
 
+/* The hot functions start on a 64-byte boundary, whatever the code before
+ * them: their speed otherwise depended on where the linker put them (on the
+ * AMD EPYC of docs/performance.md, an_fmt_double's long double to integer
+ * conversion ran twice as slow at another offset: the csv spiral 17.4
+ * against 15.5 ms for the same code). */
+#if defined(__GNUC__)
+#define HOT_ALIGN __attribute__((aligned(64)))
+#else
+#define HOT_ALIGN
+#endif
+
 /* The shortest of printf's "%.15g" to "%.17g" that reads back to x. */
 static int fmt_tried(double x, char *buf) {
   int n = 0;
@@ -56,7 +67,7 @@ static void pow10_init(void) {
 
 /* Write the n digits of D (no trailing zeros) with decimal exponent k as
  * "%.Ng" does; the length. */
-static int put_digits(char *buf, int neg, unsigned long long D, int n, int k) {
+static HOT_ALIGN int put_digits(char *buf, int neg, unsigned long long D, int n, int k) {
   char dig[20];
   for (int i = n - 1; i >= 0; i--, D /= 10) dig[i] = (char)('0' + D % 10);
   char *p = buf;
@@ -105,7 +116,7 @@ static const unsigned long long P10[20] = {
  * (trailing zeros stripped, n lowered with them), or 0 when it does not read
  * back to x (k: the decimal exponent of x).  Within MARGIN of half an ulp h
  * the candidate's text is read back to decide. */
-static unsigned long long candidate(double x, int k, unsigned long long Y, long double f,
+static HOT_ALIGN unsigned long long candidate(double x, int k, unsigned long long Y, long double f,
                                     long double y, long double h, int *n) {
   unsigned long long unit = P10[17 - *n], d = Y / unit;
   if ((long double)(Y % unit) + f > 0.5L * (long double)unit) d++;
@@ -125,7 +136,7 @@ static unsigned long long candidate(double x, int k, unsigned long long Y, long 
 }
 
 /* The shortest round-trip text of x. */
-int an_fmt_double(double x, char *buf) {
+HOT_ALIGN int an_fmt_double(double x, char *buf) {
   if (x == 0) return (int)(strcpy(buf, signbit(x) ? "-0" : "0"), signbit(x) ? 2 : 1);
   double a = fabs(x);
   if (!isfinite(x) || a < DBL_MIN) return fmt_tried(x, buf);

@@ -338,7 +338,8 @@ int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
   if (L.pipe) an_pipe_sink(L.pipe, sink);
   double w0 = wall_now();
   time_loop(&L);
-  summarise(&L, sum, wall_now() - w0); /* meanwhile the trajectory's thread does the sink's last work ahead */
+  /* meanwhile the trajectory's thread does the sink's last work ahead */
+  summarise(&L, sum, wall_now() - w0);
   an_pipe_end(L.pipe);
   L.pipe = NULL;
   rc = sum->outcome == AN_RUN_OK ? 0 : 1;
