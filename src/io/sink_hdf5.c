@@ -8,10 +8,11 @@
  * place; the directory is locked as for the CSV files.  The file, its groups
  * and its datasets, sized for the rows the layout expects and their space
  * allocated, are made ahead in slices (h5_idle) by whichever thread of the
- * run loop has time, and their metadata written; the end adds the summary,
- * closes the file and writes each column's doubles at the place HDF5 gave it
- * (H5Dget_offset), the columns side by side in one write.  A run that ends
- * early, with other rows, has its file written whole at the end.  Read back
+ * run loop has time, and their metadata written; once the last row is in,
+ * each column's doubles are written at the place HDF5 gave it
+ * (H5Dget_offset), the columns side by side in one write; the end adds the
+ * summary, closes and renames.  A run that ends early, with other rows, has
+ * its file written whole at the end.  Read back
  * by an_hdf5_read_table and an_hdf5_read_attr (anguilla plot, the bindings). */
 #include <errno.h>
 #include <fcntl.h>
@@ -292,8 +293,10 @@ static int pwrite_all(int fd, const char *buf, size_t n, haddr_t off) {
   return 0;
 }
 
-/* Every column of the memory tables into its place in the closed file path:
- * the columns side by side there written as one.  0, or -1 with errno. */
+/* Every column of the memory tables into its place in file path, through a
+ * descriptor of its own (libhdf5 never writes the columns' space: allocated,
+ * never filled); the columns side by side there written as one.  0, or -1
+ * with errno. */
 static int write_columns(const hdf5_sink *o, const char *path) {
   size_t n = 0, total = 0;
   for (int k = 0; k < AN_NTAB; k++)
@@ -357,8 +360,9 @@ static int ahead_columns(hdf5_sink *o) {
 
 /* The next slice of run.h5 made ahead (AHEAD_*): libhdf5 started (1 ms);
  * the file and its "config"; a table's group and "columns"; one dataset;
- * then the metadata written.  1 when it did one, 0 when all is made or it
- * was given up (a table of unknown rows, an error, a big-endian host). */
+ * the metadata written; once the last row is in, the columns.  1 when it
+ * did one, 0 when there is none now, all is made, or it was given up (a
+ * table of unknown rows, an error, a big-endian host). */
 static int ahead_slice(hdf5_sink *o) {
   char why[300];
   /* errors are reported by end, one line: libhdf5's own print is off, on
