@@ -18,6 +18,7 @@
 #define RING 256         /* grid states in flight at most (the loop's thread may do 1 ms of sink work) */
 #define SPIN_NS 200000LL /* spin this long before sleeping */
 #define AHEAD_IDLE 32    /* states ahead of the loop's thread past which the trajectory's does sink work */
+#define BEHIND 8         /* states in the ring past which the trajectory's thread computes the rows' momentum */
 #define GO_SPIN_NS 5000000LL /* the new thread spins this long for its system (a wake costs 0.1 to 1 ms) */
 #define TAIL_SPIN_NS 5000000LL /* the trajectory made, it waits this long for more of the sink's work */
 
@@ -135,6 +136,8 @@ static void *trajectory(void *arg) {
       break;
     }
     double tg = sys_grid_time(k, dt, T);
+    /* the row's momentum here only while the loop's thread is the slower one */
+    s->loop_behind = atomic_load(&p->head) - atomic_load(&p->tail) > BEHIND;
     an_status st = s->ops->step(s, SYS_AHEAD, tg);
     while (!st && s->t[SYS_AHEAD] < tg) st = s->ops->step(s, SYS_AHEAD, tg);
     s->ops->save(s, SYS_AHEAD, e.x);

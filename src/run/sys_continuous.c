@@ -121,7 +121,7 @@ static void save(an_system *s, int i, double *x) {
     acc = an_memo_get(&wk->acc, d->t, x + 1);
   x[16] = acc != NULL;
   if (acc) memcpy(x + 17, acc, 6 * sizeof(double));
-  x[23] = i == SYS_AHEAD && s->rows && ((continuous *)s)->rows_every_step;
+  x[23] = i == SYS_AHEAD && s->rows && s->loop_behind && ((continuous *)s)->rows_every_step;
   if (x[23] != 0) an_momentum(m, d, x + 24, x + 27);
 }
 

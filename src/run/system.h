@@ -67,6 +67,8 @@ struct an_system {
   double *row;          /* scratch for the rows */
   int adaptive;         /* dopri5: steps land on the output times themselves */
   int rows;             /* the loop writes rows (it has a sink) */
+  int loop_behind;      /* the two-thread loop: the loop's thread is well behind the
+                         * trajectory's, which then computes the rows' momentum too */
 };
 
 /* End of grid step k of the fixed-step loop: k dt, the last one clipped to T. */
