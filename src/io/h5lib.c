@@ -14,6 +14,8 @@
  * (dlopen): linked into the library, its 35 libraries would cost every start
  * of a program that uses it 20 ms. */
 struct an_h5_lib an_h5;
+static int state;     /* 0 not tried, 1 loaded, -1 not found (h5_load) */
+static char why[300]; /* why not found */
 static pthread_once_t h5_once = PTHREAD_ONCE_INIT, h5_open_once = PTHREAD_ONCE_INIT;
 static int h5_open_rc; /* H5open's outcome (h5_open) */
 /* one thread in libhdf5 at a time (Debian's serial build is not thread-safe) */
@@ -56,7 +58,7 @@ static void h5_open(void) { h5_open_rc = h5_init(); }
 static void h5_load(void) {
   if (&an_h5_linked) {
     an_h5.f = an_h5_linked;
-    an_h5.state = 1;
+    state = 1;
     return;
   }
   const char *names[] = {AN_HDF5_SONAME, "libhdf5_serial.so.103", "libhdf5.so.103",
@@ -65,9 +67,9 @@ static void h5_load(void) {
   for (size_t i = 0; !lib && i < sizeof names / sizeof names[0]; i++)
     lib = dlopen(names[i], RTLD_LAZY | RTLD_LOCAL);
   if (!lib) {
-    snprintf(an_h5.why, sizeof an_h5.why, "output.format: hdf5 needs libhdf5 (%s), not found: %s",
+    snprintf(why, sizeof why, "output.format: hdf5 needs libhdf5 (%s), not found: %s",
              AN_HDF5_SONAME, dlerror());
-    an_h5.state = -1;
+    state = -1;
     return;
   }
   int bad = 0;
@@ -79,19 +81,19 @@ static void h5_load(void) {
          !(an_h5.f.dcpl_class = dlsym(lib, "H5P_CLS_DATASET_CREATE_ID_g")) ||
          !(an_h5.f.fapl_class = dlsym(lib, "H5P_CLS_FILE_ACCESS_ID_g"));
   if (bad) {
-    snprintf(an_h5.why, sizeof an_h5.why, "output.format: hdf5: %s lacks a function anguilla needs",
+    snprintf(why, sizeof why, "output.format: hdf5: %s lacks a function anguilla needs",
              AN_HDF5_SONAME);
-    an_h5.state = -1;
+    state = -1;
     return;
   }
-  an_h5.state = 1;
+  state = 1;
 }
 
 /* libhdf5 there (loaded once); 0, or -1 with why in err. */
 int an_h5_found(char *err, size_t errlen) {
   pthread_once(&h5_once, h5_load);
-  if (an_h5.state == 1) return 0;
-  snprintf(err, errlen, "%s", an_h5.why);
+  if (state == 1) return 0;
+  snprintf(err, errlen, "%s", why);
   return -1;
 }
 

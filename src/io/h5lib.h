@@ -13,8 +13,6 @@ struct an_h5_lib {
   struct an_h5_api f;
   hid_t c_s1, f64le, native_double; /* H5T_C_S1, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE */
   hid_t dcpl_class, fapl_class;     /* H5P_DATASET_CREATE, H5P_FILE_ACCESS */
-  int state;                        /* 0 not tried, 1 loaded, -1 not found */
-  char why[300];
 };
 /* the table (after an_h5_found), its ids (after an_h5_ready) */
 extern struct an_h5_lib an_h5;

@@ -314,17 +314,18 @@ static int write_columns(const hdf5_sink *o, const char *path) {
     for (int j = 0; o->lay.rows[k] > 0 && j < o->lay.ncol[k]; j++) c[n++] = (column_at){o->off[k][j], k, j};
   qsort(c, n, sizeof *c, cmp_column_at);
   if ((fd = open(path, O_WRONLY | O_CLOEXEC)) < 0) goto out;
-  size_t at = 0, run = 0; /* the doubles laid out, and where the run of adjacent columns starts */
+  size_t at = 0, run = 0; /* the doubles laid out; where the run of adjacent columns starts */
+  haddr_t run_off = c[0].off; /* and its place in the file */
   for (size_t i = 0; i < n; i++) {
     int nrow = 0, ncol = 0;
     const double *v = an_sink_memory_table(o->mem, c[i].k, &nrow, &ncol, NULL);
     for (int r = 0; r < nrow; r++) buf[at + (size_t)r] = v[(size_t)r * (size_t)ncol + (size_t)c[i].j];
     at += (size_t)nrow;
     if (i + 1 == n || c[i + 1].off != c[i].off + sizeof(double) * (haddr_t)nrow) {
-      if (pwrite_all(fd, (const char *)(buf + run), sizeof(double) * (at - run),
-                     c[i].off + sizeof(double) * (haddr_t)nrow - sizeof(double) * (haddr_t)(at - run)))
+      if (pwrite_all(fd, (const char *)(buf + run), sizeof(double) * (at - run), run_off))
         goto out;
       run = at;
+      if (i + 1 < n) run_off = c[i + 1].off;
     }
   }
   rc = 0;
