@@ -33,7 +33,16 @@ APP_H5   = $(if $(HDF5_LINKED),-DAN_HDF5_LINKED)
 APP_LIB  = $(shell p=$$($(CC) -print-file-name=lib$(1).a); [ -f "$$p" ] && echo "$$p" || echo -l$(1))
 APP_LIBS := $(if $(HDF5_LINKED),$(HDF5_LINKED) $(call APP_LIB,sz) $(call APP_LIB,aec) $(call APP_LIB,z)) \
             $(call APP_LIB,yaml) $(call APP_LIB,gsl) $(call APP_LIB,gslcblas)
-APP_LDFLAGS ?= -no-pie
+# The program is static where the C library's .a and every library's are
+# (no dynamic loader: a start 0.7 ms sooner, docs/performance.md), not in a
+# sanitizer's build; its twin anguilla-dynamic, linked with the shared
+# libraries and not position independent, runs `anguilla optimize`, which
+# loads libnlopt (app/twin.c).  APP_STATIC= (empty) links the program so.
+APP_STATIC  ?= $(if $(and $(HDF5_LINKED),$(wildcard $(shell $(CC) -print-file-name=libc.a)),$(if $(filter -l%,$(APP_LIBS)),,all .a)),$(if $(findstring -fsanitize,$(CFLAGS)),,yes))
+APP_DYN_LDFLAGS ?= -no-pie
+APP_LDFLAGS ?= $(if $(APP_STATIC),-static -Wl$(APP_NODL_WRAP),$(APP_DYN_LDFLAGS))
+APP_NODL_WRAP = ,--wrap=dlopen,--wrap=dlsym,--wrap=dlclose,--wrap=dlerror
+APP_TWIN     = $(if $(APP_STATIC),$(BUILD)/anguilla-dynamic)
 override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS) $(if $(HDF5_SONAME),-DAN_HDF5_SONAME='"$(HDF5_SONAME)"') $(if $(NLOPT_SONAME),-DAN_NLOPT_SONAME='"$(NLOPT_SONAME)"')
 LDLIBS   = -lyaml -lgsl -lgslcblas -ldl -lm -pthread
 BUILD   ?= build
@@ -59,7 +68,7 @@ MPI_BIN  = $(if $(MPICC),$(BUILD)/anguilla-mpi)
 
 .PHONY: all build mpi shared install python test-python test-install arch-check test bench bench-sweep bench-mujoco example examples deps clean sanitize valgrind fuzz fuzz-build fuzz-smoke
 all: build
-build: $(BUILD)/anguilla $(MPI_BIN)
+build: $(BUILD)/anguilla $(APP_TWIN) $(MPI_BIN)
 
 $(BUILD)/obj/%.o: src/%.c $(LIB_HDR)
 	@mkdir -p $(dir $@)
@@ -71,8 +80,13 @@ $(BUILD)/pic/%.o: src/%.c $(LIB_HDR)
 	$(CC) $(CFLAGS) -fPIC -fvisibility=default -c $< -o $@
 $(BUILD)/libanguilla.a: $(LIB_OBJ)
 	ar rcs $@ $^
-$(BUILD)/anguilla: $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a
-	$(CC) $(CFLAGS) $(APP_LDFLAGS) $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_LIBS) $(LDLIBS) -o $@
+APP_NODL = $(if $(APP_STATIC),$(BUILD)/obj/app_static_nodl.o)
+$(BUILD)/obj/app_static_nodl.o: app/static/nodl.c | $(BUILD)/obj
+	$(CC) $(CFLAGS) -c $< -o $@
+$(BUILD)/anguilla: $(APP_OBJ) $(APP_NODL) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_TWIN)
+	$(CC) $(CFLAGS) $(APP_LDFLAGS) $(APP_OBJ) $(APP_NODL) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_LIBS) $(LDLIBS) -o $@
+$(BUILD)/anguilla-dynamic: $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a
+	$(CC) $(CFLAGS) $(APP_DYN_LDFLAGS) $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_LIBS) $(LDLIBS) -o $@
 # anguilla view's page: viewer/ and three.js (Debian's libjs-three) as C arrays
 THREE_DIR ?= /usr/share/javascript/three
 VIEW_ASSETS = view_page_html viewer/page.html view_app_js viewer/view.js \
@@ -95,6 +109,7 @@ install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(LIBDIR)/pkgconfig \
 	  $(DESTDIR)$(PREFIX)/include/anguilla
 	install -m 755 $(BUILD)/anguilla $(DESTDIR)$(PREFIX)/bin/anguilla
+	$(if $(APP_TWIN),install -d $(DESTDIR)$(PREFIX)/libexec/anguilla && install -m 755 $(APP_TWIN) $(DESTDIR)$(PREFIX)/libexec/anguilla/anguilla-dynamic)
 	install -m 644 $(BUILD)/libanguilla.a $(DESTDIR)$(LIBDIR)/libanguilla.a
 	install -m 755 $(BUILD)/libanguilla.so.$(VERSION) $(DESTDIR)$(LIBDIR)/
 	ln -sf libanguilla.so.$(VERSION) $(DESTDIR)$(LIBDIR)/$(SONAME)
@@ -214,9 +229,11 @@ FUZZ_OPTS     = -dict=tests/fuzz/yaml.dict -max_len=4096 -timeout=10 -rss_limit_
 sanitize:
 	$(SAN_ENV) $(MAKE) --no-print-directory BUILD=$(ASAN_BUILD) CFLAGS="$(SAN_FLAGS)" C_ONLY=1 test
 
+# (the dynamic twin where the program is static: memcheck replaces malloc
+# through the dynamic loader)
 valgrind: $(BUILD)/anguilla
 	valgrind --error-exitcode=99 --leak-check=full --show-leak-kinds=all \
-	  --errors-for-leak-kinds=all $(BUILD)/anguilla run examples/spiral.yaml \
+	  --errors-for-leak-kinds=all $(or $(APP_TWIN),$(BUILD)/anguilla) run examples/spiral.yaml \
 	  -o $(BUILD)/valgrind-out --quiet
 
 $(BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libanguilla.a

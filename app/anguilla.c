@@ -14,6 +14,7 @@
 #include "signals.h"
 #include "memory.h"
 #include "sweep.h"
+#include "twin.h"
 #include "view.h"
 
 static const char *USAGE =
@@ -291,7 +292,9 @@ int main(int argc, char **argv) {
   if (!strcmp(argv[1], "view")) return view_command(argc - 2, argv + 2);
   if (!strcmp(argv[1], "coefficients")) return coefficients_command(argc - 2, argv + 2);
   if (!strcmp(argv[1], "sweep")) return sweep_command(argc - 2, argv + 2);
-  if (!strcmp(argv[1], "optimize")) return optimize_command(argc - 2, argv + 2);
+  if (!strcmp(argv[1], "optimize")) /* NLopt is a shared library: a static program's twin loads it */
+    return app_linked_statically() ? app_exec_twin("optimize", argv)
+                                   : optimize_command(argc - 2, argv + 2);
   fprintf(stderr, "anguilla: unknown command '%s' (anguilla --help)\n", argv[1]);
   return 2;
 }

@@ -29,6 +29,11 @@ GOT=$("$OUT" "$ROOT/examples/spiral.yaml") || fail "hello exited $?"
 "$PREFIX/bin/anguilla" run "$ROOT/examples/spiral.yaml" --set numerics.t_end=0.2 --set "output.snapshots=[0.2]" \
   -o "$PREFIX/run" --quiet || fail "the installed anguilla failed"
 WANT=$(tr -d ' \n' < "$PREFIX/run/summary.json" | sed 's/.*"final_position":\[\([^]]*\)\].*/\1/' | tr ',' ' ')
+# its optimize, which a static program runs in its twin in libexec/anguilla
+printf 'base: %s\nset: {numerics.t_end: 0.2, output.snapshots: [0.2]}\nvary: {gait.wavelength: {min: 0.5, max: 2}}\nobjective: {maximize: metrics.forward_speed}\nevaluations: 3\n' \
+  "$ROOT/examples/spiral.yaml" > "$PREFIX/opt.yaml"
+"$PREFIX/bin/anguilla" optimize "$PREFIX/opt.yaml" -o "$PREFIX/opt" --quiet || fail "the installed anguilla optimize failed"
+[ -f "$PREFIX/opt/best.yaml" ] || fail "the installed anguilla optimize wrote no best.yaml"
 set -- $GOT
 [ "$1" = ok ] || fail "status '$1'"
 [ "$2" -ge 2 ] || fail "$2 head rows"

@@ -3,7 +3,9 @@
  * double well where one start stays in the wrong basin, a one-parameter
  * study of the wavelength lands within 1 % of the best of a fine grid,
  * best.yaml repeats the best run to the bit, a constraint holds, history.csv
- * is the same on one thread or two, bad files are refused with their place. */
+ * is the same on one thread or two, bad files are refused with their place;
+ * a static program runs it in its twin anguilla-dynamic, found beside it or
+ * in ../libexec/anguilla, and says so in one line when it is not. */
 #define _XOPEN_SOURCE 700 /* nftw, mkdtemp */
 
 #include "clitest.h"
@@ -375,6 +377,76 @@ static void test_multistart_sigterm(void **state) {
   free(h);
 }
 
+/* Copy the program at src to dst, executable. */
+static void copy_program(const char *src, const char *dst) {
+  size_t n;
+  char *b = slurp(src, &n);
+  FILE *fp = fopen(dst, "wb");
+  assert_non_null(fp);
+  assert_int_equal(fwrite(b, 1, n, fp), n);
+  assert_int_equal(fclose(fp), 0);
+  assert_int_equal(chmod(dst, 0755), 0);
+  free(b);
+}
+
+/* Assert that two history.csv files are the same but for the wall time. */
+static void assert_same_history(const char *a, const char *b) {
+  char *x = slurp(a, NULL), *y = slurp(b, NULL);
+  if (!same_but_last(x, y)) fail_msg("%s and %s differ", a, b);
+  free(x);
+  free(y);
+}
+
+/* `anguilla optimize` from a copy of a static program: without the twin, exit
+ * 2 and one line naming anguilla-dynamic, nothing written; with the twin
+ * beside it, and with it in ../libexec/anguilla (make install's layout), the
+ * optimisation's history of the build's own program. */
+static void test_static_twin(void **state) {
+  fx *f = *state;
+  char dir[PATH_LEN], twin[PATH_LEN], b[PATH_LEN], op[PATH_LEN], p[PATH_LEN], q[PATH_LEN];
+  char lone[PATH_LEN], bin[PATH_LEN], exe[PATH_LEN], lib[PATH_LEN], o0[PATH_LEN], o[PATH_LEN];
+  snprintf(dir, sizeof dir, "%s", binary());
+  char *slash = strrchr(dir, '/');
+  if (slash) *slash = '\0';
+  else snprintf(dir, sizeof dir, ".");
+  if (!exists(path_join(twin, dir, "anguilla-dynamic"))) {
+    printf("the program is dynamically linked (no twin beside it): nothing to check\n");
+    return;
+  }
+  fixture(f, "base.yaml", BASE, b);
+  gait_opt(f, "opt.yaml", "evaluations: 6\n", op);
+  run_cmd(f, 0, "optimize", op, "-o", in_dir(f, "o0", o0));
+  /* alone: refused */
+  mkdir(in_dir(f, "lone", lone), 0755);
+  copy_program(binary(), path_join(p, lone, "anguilla"));
+  const char *argv[] = {p, "optimize", op, "-o", in_dir(f, "o1", o), "--quiet", NULL};
+  rn_cmd c = {.argv = argv};
+  rn_result r = rn_run(&c);
+  assert_int_equal(r.code, 2);
+  assert_non_null(strstr(r.err, "anguilla optimize: "));
+  assert_non_null(strstr(r.err, "anguilla-dynamic"));
+  assert_int_equal(nlines(r.err), 1);
+  assert_false(exists(o));
+  rn_free(&r);
+  /* the twin beside it, then in ../libexec/anguilla */
+  copy_program(twin, path_join(q, lone, "anguilla-dynamic"));
+  r = rn_run(&c);
+  assert_int_equal(r.code, 0);
+  rn_free(&r);
+  assert_same_history(path_join(p, o0, "history.csv"), path_join(q, o, "history.csv"));
+  mkdir(in_dir(f, "bin", bin), 0755);
+  mkdir(in_dir(f, "libexec", lib), 0755);
+  mkdir(path_join(q, lib, "anguilla"), 0755);
+  copy_program(binary(), path_join(exe, bin, "anguilla"));
+  copy_program(twin, path_join(p, q, "anguilla-dynamic"));
+  argv[0] = exe;
+  argv[4] = in_dir(f, "o2", o);
+  r = rn_run(&c);
+  assert_int_equal(r.code, 0);
+  rn_free(&r);
+  assert_same_history(path_join(p, o0, "history.csv"), path_join(q, o, "history.csv"));
+}
+
 /* Assert that OPT text is refused at line:col naming key. */
 static void refused(const fx *f, const char *text, int line, int col, const char *key) {
   char b[PATH_LEN], p[PATH_LEN], err[1024], msg[1100];
@@ -432,6 +504,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_wavelength_study, setup, teardown),
       cmocka_unit_test_setup_teardown(test_constrained_gait, setup, teardown),
       cmocka_unit_test_setup_teardown(test_bad_optimize_files, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_static_twin, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -15,7 +15,7 @@
   X(H5Lexists) X(H5Gopen2) X(H5Dopen2) X(H5Dget_space) X(H5Sget_simple_extent_ndims)    \
   X(H5Sget_simple_extent_dims) X(H5Dread) X(H5Pcreate) X(H5Pclose) X(H5Pset_alloc_time)   \
   X(H5Pset_fill_time) X(H5Pset_meta_block_size) X(H5Dget_offset) X(H5Fflush)             \
-  X(H5dont_atexit) X(H5close)
+  X(H5dont_atexit) X(H5close) X(H5Fget_obj_count)
 
 #define AN_H5_POINTER(f) __typeof__(f) *f;
 struct an_h5_api {

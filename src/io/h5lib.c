@@ -28,11 +28,15 @@ pthread_mutex_t an_h5_lock = PTHREAD_MUTEX_INITIALIZER;
 /* A file's close failed (h5_teardown). */
 static _Atomic int close_failed;
 
-/* libhdf5's teardown at exit (H5close), unless a close failed: after a close
- * that failed to write (a full disk), HDF5 1.10's teardown crashed on the
- * half-closed file (its memory then goes with the process). */
+/* libhdf5's teardown at exit (H5close) while any of its objects is open, to
+ * flush and close them, unless a close failed: after a close that failed to
+ * write (a full disk), HDF5 1.10's teardown crashed on the half-closed file.
+ * With none open, it would only free memory that goes with the process
+ * (0.27 ms of a run's end, docs/performance.md). */
 static void h5_teardown(void) {
-  if (!atomic_load(&close_failed)) an_h5.f.H5close();
+  if (!atomic_load(&close_failed) &&
+      an_h5.f.H5Fget_obj_count((hid_t)H5F_OBJ_ALL, H5F_OBJ_ALL) != 0)
+    an_h5.f.H5close();
 }
 
 /* The table's functions work and its type ids are read (after H5open), with
