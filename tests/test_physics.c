@@ -569,6 +569,66 @@ static void test_phase_prefill(void **state) {
   an_model_free(m);
 }
 
+/* The ramp's slots (two instances sharing them, the two-thread loop): a
+ * reader finds the shape a writer's step made at each step time k dt,
+ * computes none of its own, and gets the bits of a lone instance; the
+ * midpoints are in no slot; those computed ahead (an_shape_prefill, from
+ * the ramp's end) are the same bits; a lone instance has no ramp slots. */
+static void test_ramp_slots(void **state) {
+  (void)state;
+  an_config c = tu_paper(AN_GAIT_SPIRAL);
+  an_model *m = tu_model(&c);
+  an_data *w = an_data_create(m), *r = an_data_create(m), *lone = an_data_create(m);
+  assert_int_equal(lone->work->nrslot, 0);
+  an_data_share_slots(m, r, w);
+  const double dt = c.numerics.dt;
+  const int P = m->npoint, nr = w->work->nrslot;
+  assert_int_equal(nr, 50); /* t_ramp = 1 s, dt = 0.02 s */
+  assert_ptr_equal(r->work->rslot, w->work->rslot);
+  for (int k = 1; k <= 25; k++) /* the run loop's steps, to its grid k dt: slots 0 to 25 made */
+    assert_int_equal(an_advance(m, w, (double)k * dt), AN_OK);
+  for (int k = 0; k < nr; k++) {
+    int computed;
+    const double t = (double)k * dt;
+    const struct an_shape *s = an_shape_at(m, r->work, t, &computed);
+    assert_int_equal(computed, k > 25); /* made by the writer up to t = 0.5 s */
+    assert_ptr_equal(s, &w->work->rslot[k]);
+    const struct an_shape *l = an_shape_at(m, lone->work, t, &computed);
+    assert_int_equal(computed, 1);
+    assert_memory_equal(s->S, l->S, sizeof(double) * AN_S_GM * (size_t)P);
+    assert_memory_equal(s->II, l->II, sizeof s->II);
+    assert_true(s->t == t && l->t == t);
+  }
+  int computed;
+  const double t3 = nextafter(3 * dt, 1); /* slot 3's time but for its last bit */
+  const struct an_shape *n3 = an_shape_at(m, r->work, t3, &computed);
+  assert_int_equal(computed, 1);
+  assert_true(n3->t == t3 && n3 != &w->work->rslot[3] && w->work->rslot[3].t == 3 * dt);
+  const struct an_shape *mid = an_shape_at(m, r->work, 0.5 * dt, &computed);
+  assert_int_equal(computed, 1);
+  assert_true(mid < w->work->rslot || mid >= w->work->rslot + nr);
+  an_data_free(r);
+  an_data_free(w);
+  /* computed ahead: the same bits, the ramp's last slot first */
+  w = an_data_create(m);
+  r = an_data_create(m);
+  an_data_share_slots(m, r, w);
+  int made = 0;
+  while (an_shape_prefill(m, r->work)) made++;
+  assert_int_equal(made, m->priv->nslot + nr);
+  for (int k = 0; k < nr; k++) {
+    const struct an_shape *s = an_shape_at(m, w->work, (double)k * dt, &computed);
+    assert_int_equal(computed, 0);
+    const struct an_shape *l = an_shape_at(m, lone->work, (double)k * dt, &computed);
+    assert_memory_equal(s->S, l->S, sizeof(double) * AN_S_GM * (size_t)P);
+    assert_memory_equal(s->II, l->II, sizeof s->II);
+  }
+  an_data_free(r);
+  an_data_free(w);
+  an_data_free(lone);
+  an_model_free(m);
+}
+
 /* The propulsion law written as a user callback (section IX.B, eqs. 67-69). */
 static void user_propulsion(double X, double t, void *user, double K[3], double Kd[3],
                             double Kdd[3]) {
@@ -654,6 +714,7 @@ int main(void) {
       cmocka_unit_test(test_orthonormal),
       cmocka_unit_test(test_phase_cache),
       cmocka_unit_test(test_phase_prefill),
+      cmocka_unit_test(test_ramp_slots),
       cmocka_unit_test(test_user_law),
       cmocka_unit_test(test_current),
   };

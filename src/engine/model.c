@@ -22,6 +22,31 @@ static void *alloc_cache(size_t bytes) {
   return p;
 }
 
+/* n shape slots (their S in one block) into *slot, when they fit in
+ * AN_PCACHE_BYTES beside `beside` others; n, or 0 (*slot NULL). */
+static int alloc_slots(const an_model *m, int n, int beside, struct an_shape **slot) {
+  size_t per = (size_t)AN_S_N * (size_t)m->npoint;
+  *slot = NULL;
+  if (n <= 0 || (size_t)(n + beside) * per * sizeof(double) > AN_PCACHE_BYTES) return 0;
+  struct an_shape *s = calloc((size_t)n, sizeof *s);
+  double *pb = alloc_cache((size_t)n * per * sizeof(double));
+  if (!s || !pb) {
+    free(s);
+    free(pb);
+    return 0;
+  }
+  for (int k = 0; k < n; k++) s[k].S = pb + (size_t)k * per;
+  *slot = s;
+  return n;
+}
+
+/* Release slots made by alloc_slots. */
+static void free_slots(struct an_shape *slot) {
+  if (!slot) return;
+  free(slot[0].S);
+  free(slot);
+}
+
 /* Build the immutable model: mesh, sections, fluid coefficients, gait tables. */
 an_model *an_model_create(const an_config *cfg, char *err, size_t errlen) {
   if (cfg->numerics.nodes < 2) {
@@ -100,19 +125,7 @@ an_data *an_data_create(const an_model *m) {
     return NULL;
   }
   /* the periodic phase slots, when they fit in AN_PCACHE_BYTES */
-  size_t per = (size_t)AN_S_N * P;
-  if (m->priv->nslot > 0 && (size_t)m->priv->nslot * per * sizeof(double) <= AN_PCACHE_BYTES) {
-    wk->pslot = calloc((size_t)m->priv->nslot, sizeof(struct an_shape));
-    double *pb = alloc_cache((size_t)m->priv->nslot * per * sizeof(double));
-    if (wk->pslot && pb) {
-      wk->npslot = m->priv->nslot;
-      for (int k = 0; k < m->priv->nslot; k++) wk->pslot[k].S = pb + (size_t)k * per;
-    } else {
-      free(wk->pslot);
-      free(pb);
-      wk->pslot = NULL;
-    }
-  }
+  if (m->priv->nslot > 0) wk->npslot = alloc_slots(m, m->priv->nslot, 0, &wk->pslot);
   an_reset(m, d);
   return d;
 }
@@ -123,10 +136,8 @@ void an_data_free(an_data *d) {
   an_work *wk = d->work;
   if (wk) {
     an_gait_table_ws_free(wk->gws);
-    if (wk->pslot && !wk->pslot_shared) {
-      free(wk->pslot[0].S);
-      free(wk->pslot);
-    }
+    if (!wk->pslot_shared) free_slots(wk->pslot);
+    if (!wk->rslot_shared) free_slots(wk->rslot);
     AN_ARRAYS_FREE(AN_DATA_BLOCK, d->r);
   }
   free(wk);
@@ -134,17 +145,27 @@ void an_data_free(an_data *d) {
 }
 
 /* reader takes its periodic shapes from writer's phase slots, its own
- * released (the two-thread loop, src/run/pipeline.c: the trajectory's
- * thread writes a slot before the thread of the fields ever reads it). */
-void an_data_share_slots(an_data *reader, an_data *writer) {
+ * released, and the shapes before the periodic regime from ramp slots
+ * writer gets now, one per step k dt (the two-thread loop,
+ * src/run/pipeline.c: the trajectory's thread writes a slot before the
+ * thread of the fields ever reads it; the fields' grid times are the ends
+ * of the trajectory's steps, whose shapes the fields then need not compute
+ * again).  Where the ramp's slots do not fit in AN_PCACHE_BYTES, or
+ * are not on the grid of RK4 steps, there are none. */
+void an_data_share_slots(const an_model *m, an_data *reader, an_data *writer) {
   an_work *r = reader->work, *w = writer->work;
-  if (r->pslot && !r->pslot_shared) {
-    free(r->pslot[0].S);
-    free(r->pslot);
-  }
+  if (!r->pslot_shared) free_slots(r->pslot);
   r->pslot = w->pslot;
   r->npslot = w->npslot;
   r->pslot_shared = w->pslot != NULL;
+  const struct an_model_private *pv = m->priv;
+  if (!w->rslot && pv->nslot > 0)
+    w->nrslot = alloc_slots(m, (int)ceil(pv->t_periodic / m->cfg.numerics.dt - 1e-9), w->npslot,
+                            &w->rslot);
+  if (!r->rslot_shared) free_slots(r->rslot);
+  r->rslot = w->rslot;
+  r->nrslot = w->nrslot;
+  r->rslot_shared = w->rslot != NULL;
 }
 
 /* 1 when every array of the model lies in its block, in the list's order. */
@@ -187,6 +208,7 @@ void an_reset(const an_model *m, an_data *d) {
   d->dt_last = 0;
   for (int k = 0; k < AN_NCACHE; k++) wk->shape[k].valid = 0;
   for (int k = 0; k < wk->npslot; k++) wk->pslot[k].valid = 0;
+  for (int k = 0; k < wk->nrslot; k++) wk->rslot[k].valid = 0;
   wk->prefill_next = 0;
   wk->next = 0;
   wk->h_next = 0;

@@ -157,11 +157,18 @@ static int ahead(an_system *s) {
   if (!c->d[SYS_AHEAD]) {
     if (!(c->d[SYS_AHEAD] = an_data_create(c->m))) return -1;
     /* the fields at grid times read the shapes the trajectory computed */
-    an_data_share_slots(c->d[SYS_MAIN], c->d[SYS_AHEAD]);
+    an_data_share_slots(c->m, c->d[SYS_MAIN], c->d[SYS_AHEAD]);
   }
-  double x[SYS_STATE_MAX];
-  save(s, SYS_MAIN, x);
-  load(s, SYS_AHEAD, x);
+  /* the head state alone: the first step computes its acceleration, on the
+   * trajectory's thread (here, save's would delay its start by 0.24 ms) */
+  an_data *a = c->d[SYS_MAIN], *b = c->d[SYS_AHEAD];
+  double y[AN_NHEAD];
+  b->t = a->t;
+  an_head_pack(a, y);
+  an_head_unpack(y, b);
+  b->nstep = a->nstep;
+  b->dt_last = a->dt_last;
+  s->t[SYS_AHEAD] = a->t;
   return 0;
 }
 
