@@ -27,7 +27,9 @@
  * them: their speed otherwise depended on where the linker put them (on the
  * AMD EPYC of docs/performance.md, an_fmt_double's long double to integer
  * conversion ran twice as slow at another offset: the csv spiral 17.4
- * against 15.5 ms for the same code). */
+ * against 15.5 ms for the same code).  That conversion was a cast, which
+ * switches the x87 rounding mode there and back (fldcw); aligned, it still
+ * cost 2 ms in another build, and is now a rounding in the current mode. */
 #if defined(__GNUC__)
 #define HOT_ALIGN __attribute__((aligned(64)))
 #else
@@ -156,7 +158,13 @@ HOT_ALIGN int an_fmt_double(double x, char *buf) {
   double prev;
   memcpy(&prev, &down, sizeof prev);
   long double h = 0.5L * (long double)(a - prev) * pow10_tab[16 - k - SCALE_MIN];
-  unsigned long long Y = (unsigned long long)y;
+  /* Y = floor(y), y < 2^63: the rounding of the current mode (fistp alone),
+   * less one where it rounded up; the cast would switch the x87 rounding
+   * mode twice (fldcw), which cost the csv spiral 2 ms at some places of
+   * the code (docs/performance.md) */
+  long long Yr = llrintl(y);
+  if ((long double)Yr > y) Yr--;
+  unsigned long long Y = (unsigned long long)Yr;
   long double f = y - (long double)Y;
   int n = 15, m;
   unsigned long long D = candidate(x, k, Y, f, y, h, &n), E;
