@@ -33,11 +33,12 @@ APP_H5   = $(if $(HDF5_LINKED),-DAN_HDF5_LINKED)
 APP_LIB  = $(shell p=$$($(CC) -print-file-name=lib$(1).a); [ -f "$$p" ] && echo "$$p" || echo -l$(1))
 APP_LIBS := $(if $(HDF5_LINKED),$(HDF5_LINKED) $(call APP_LIB,sz) $(call APP_LIB,aec) $(call APP_LIB,z)) \
             $(call APP_LIB,yaml) $(call APP_LIB,gsl) $(call APP_LIB,gslcblas)
-# The program is static where the C library's .a and every library's are
-# (no dynamic loader: a start 0.7 ms sooner, docs/performance.md), not in a
-# sanitizer's build; its twin anguilla-dynamic, linked with the shared
-# libraries and not position independent, runs `anguilla optimize`, which
-# loads libnlopt (app/twin.c).  APP_STATIC= (empty) links the program so.
+# The program is static where the C library's .a and every library's are,
+# libhdf5's included (no dynamic loader: a start 0.7 ms sooner,
+# docs/performance.md), not in a sanitizer's build; its twin
+# anguilla-dynamic, linked with the shared libraries and not position
+# independent, runs `anguilla optimize`, which loads libnlopt (app/twin.c).
+# APP_STATIC= (empty) links the program itself that way, with no twin.
 APP_STATIC  ?= $(if $(and $(HDF5_LINKED),$(wildcard $(shell $(CC) -print-file-name=libc.a)),$(if $(filter -l%,$(APP_LIBS)),,all .a)),$(if $(findstring -fsanitize,$(CFLAGS)),,yes))
 APP_DYN_LDFLAGS ?= -no-pie
 APP_LDFLAGS ?= $(if $(APP_STATIC),-static -Wl$(APP_NODL_WRAP),$(APP_DYN_LDFLAGS))
