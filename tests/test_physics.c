@@ -578,9 +578,10 @@ static void test_ramp_slots(void **state) {
   (void)state;
   an_config c = tu_paper(AN_GAIT_SPIRAL);
   an_model *m = tu_model(&c);
-  an_data *w = an_data_create(m), *r = an_data_create(m), *lone = an_data_create(m);
+  an_data *r = an_data_create(m), *lone = an_data_create(m);
+  an_data *w = an_data_create_sharing(m, r); /* the trajectory's, on r's slots */
   assert_int_equal(lone->work->nrslot, 0);
-  an_data_share_slots(m, r, w);
+  assert_ptr_equal(w->work->pslot, r->work->pslot);
   const double dt = c.numerics.dt;
   const int P = m->npoint, nr = w->work->nrslot;
   assert_int_equal(nr, 50); /* t_ramp = 1 s, dt = 0.02 s */
@@ -610,9 +611,8 @@ static void test_ramp_slots(void **state) {
   an_data_free(r);
   an_data_free(w);
   /* computed ahead: the same bits, the ramp's last slot first */
-  w = an_data_create(m);
   r = an_data_create(m);
-  an_data_share_slots(m, r, w);
+  w = an_data_create_sharing(m, r);
   int made = 0;
   while (an_shape_prefill(m, r->work)) made++;
   assert_int_equal(made, m->priv->nslot + nr);

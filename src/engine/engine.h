@@ -94,8 +94,8 @@ typedef struct an_work {
   int next;
   struct an_shape *pslot; /* periodic regime: one shape per phase (an_model_private.nslot) */
   int npslot;             /* slots allocated (0: no periodic cache) */
-  int pslot_shared;       /* pslot is another data's (an_data_share_slots) */
-  /* before the periodic regime, two threads only (an_data_share_slots): one
+  int pslot_shared;       /* pslot is another data's (an_data_create_sharing) */
+  /* before the periodic regime, two threads only (an_data_create_sharing): one
    * shape per step time k dt, at the time first asked for, to the bit (the
    * ends of the trajectory's steps are the fields' grid times) */
   struct an_shape *rslot;
@@ -224,9 +224,9 @@ void an_head_unpack(const double y[AN_NHEAD], an_data *d);
 void an_head_frame(const an_model *m, const double y[AN_NHEAD], double R[9], an_headvel *hv);
 const double *an_memo_get(const an_memo *c, double t, const double y[AN_NHEAD]);
 void an_memo_put(an_memo *c, double t, const double y[AN_NHEAD], const double v[6]);
-/* model.c: reader's periodic and ramp shapes from writer's slots, which
- * writer fills before reader reads them (the two-thread loop) */
-void an_data_share_slots(const an_model *m, an_data *reader, an_data *writer);
+/* model.c: a data object whose periodic and ramp shapes are owner's slots,
+ * which it fills before owner reads them (the two-thread loop) */
+an_data *an_data_create_sharing(const an_model *m, an_data *owner);
 /* kinematics.c */
 /* an_fields without the orientations d->q, then those alone (forward.c). */
 an_status an_fields_except_orientation(const an_model *m, an_data *d);

@@ -106,8 +106,9 @@ void an_model_free(an_model *m) {
   free(m);
 }
 
-/* Allocate the data object and all its workspace for model m. */
-an_data *an_data_create(const an_model *m) {
+/* The data object and all its workspace for model m, with its own periodic
+ * phase slots (with_slots) or none. */
+static an_data *data_new(const an_model *m, int with_slots) {
   an_data *d = calloc(1, sizeof *d);
   an_work *wk = calloc(1, sizeof *wk);
   const size_t N = (size_t)m->nnode, P = (size_t)m->npoint;
@@ -125,10 +126,13 @@ an_data *an_data_create(const an_model *m) {
     return NULL;
   }
   /* the periodic phase slots, when they fit in AN_PCACHE_BYTES */
-  if (m->priv->nslot > 0) wk->npslot = alloc_slots(m, m->priv->nslot, 0, &wk->pslot);
+  if (with_slots && m->priv->nslot > 0) wk->npslot = alloc_slots(m, m->priv->nslot, 0, &wk->pslot);
   an_reset(m, d);
   return d;
 }
+
+/* Allocate the data object and all its workspace for model m. */
+an_data *an_data_create(const an_model *m) { return data_new(m, 1); }
 
 /* Free the data object. */
 void an_data_free(an_data *d) {
@@ -144,28 +148,29 @@ void an_data_free(an_data *d) {
   free(d);
 }
 
-/* reader takes its periodic shapes from writer's phase slots, its own
- * released, and the shapes before the periodic regime from ramp slots
- * writer gets now, one per step k dt (the two-thread loop,
- * src/run/pipeline.c: the trajectory's thread writes a slot before the
- * thread of the fields ever reads it; the fields' grid times are the ends
- * of the trajectory's steps, whose shapes the fields then need not compute
- * again).  Where the ramp's slots do not fit in AN_PCACHE_BYTES, or
- * are not on the grid of RK4 steps, there are none. */
-void an_data_share_slots(const an_model *m, an_data *reader, an_data *writer) {
-  an_work *r = reader->work, *w = writer->work;
-  if (!r->pslot_shared) free_slots(r->pslot);
-  r->pslot = w->pslot;
-  r->npslot = w->npslot;
-  r->pslot_shared = w->pslot != NULL;
+/* A data object for m whose shapes are owner's slots: its periodic phase
+ * slots, and the ramp slots made now on owner, one per step time k dt (the
+ * two-thread loop, src/run/pipeline.c: the new one is the trajectory's,
+ * whose thread writes a slot before the thread of owner, the fields', ever
+ * reads it; the fields' grid times are the ends of the trajectory's steps,
+ * whose shapes the fields then need not compute again).  Where the ramp's
+ * slots do not fit in AN_PCACHE_BYTES beside the phase slots, or the law is
+ * not on the grid of RK4 steps, there are none.  NULL out of memory. */
+an_data *an_data_create_sharing(const an_model *m, an_data *owner) {
+  an_data *d = data_new(m, 0);
+  if (!d) return NULL;
+  an_work *o = owner->work, *w = d->work;
   const struct an_model_private *pv = m->priv;
-  if (!w->rslot && pv->nslot > 0)
-    w->nrslot = alloc_slots(m, (int)ceil(pv->t_periodic / m->cfg.numerics.dt - 1e-9), w->npslot,
-                            &w->rslot);
-  if (!r->rslot_shared) free_slots(r->rslot);
-  r->rslot = w->rslot;
-  r->nrslot = w->nrslot;
-  r->rslot_shared = w->rslot != NULL;
+  if (!o->rslot && !o->rslot_shared && pv->nslot > 0)
+    o->nrslot = alloc_slots(m, (int)ceil(pv->t_periodic / m->cfg.numerics.dt - 1e-9), o->npslot,
+                            &o->rslot);
+  w->pslot = o->pslot;
+  w->npslot = o->npslot;
+  w->pslot_shared = o->pslot != NULL;
+  w->rslot = o->rslot;
+  w->nrslot = o->nrslot;
+  w->rslot_shared = o->rslot != NULL;
+  return d;
 }
 
 /* 1 when every array of the model lies in its block, in the list's order. */

@@ -155,9 +155,8 @@ static int to_side(an_system *s) {
 static int ahead(an_system *s) {
   continuous *c = (continuous *)s;
   if (!c->d[SYS_AHEAD]) {
-    if (!(c->d[SYS_AHEAD] = an_data_create(c->m))) return -1;
     /* the fields at grid times read the shapes the trajectory computed */
-    an_data_share_slots(c->m, c->d[SYS_MAIN], c->d[SYS_AHEAD]);
+    if (!(c->d[SYS_AHEAD] = an_data_create_sharing(c->m, c->d[SYS_MAIN]))) return -1;
   }
   /* the head state alone: the first step computes its acceleration, on the
    * trajectory's thread (here, save's would delay its start by 0.24 ms) */
