@@ -571,9 +571,10 @@ static void test_phase_prefill(void **state) {
 
 /* The ramp's slots (two instances sharing them, the two-thread loop): a
  * reader finds the shape a writer's step made at each step time k dt,
- * computes none of its own, and gets the bits of a lone instance; the
- * midpoints are in no slot; those computed ahead (an_shape_prefill, from
- * the ramp's end) are the same bits; a lone instance has no ramp slots. */
+ * computes none of its own, and gets the bits of a lone instance; a slot
+ * holds the time first asked for, to the bit (a time that differs in its
+ * last bit is computed apart); the midpoints are in no slot; those computed
+ * ahead (an_shape_prefill) are the same bits; a lone instance has none. */
 static void test_ramp_slots(void **state) {
   (void)state;
   an_config c = tu_paper(AN_GAIT_SPIRAL);
