@@ -138,16 +138,22 @@ static void load(an_system *s, int i, const double *x) {
   if (i == SYS_MAIN) s->nstep = d->nstep;
 }
 
-/* The main instance's head state into the side one. */
-static int to_side(an_system *s) {
+/* The main instance's time and head state into instance i (nothing solved). */
+static void from_main(an_system *s, int i) {
   continuous *c = (continuous *)s;
-  if (!c->d[SYS_SIDE] && !(c->d[SYS_SIDE] = an_data_create(c->m))) return -1;
-  an_data *a = c->d[SYS_MAIN], *b = c->d[SYS_SIDE];
+  an_data *a = c->d[SYS_MAIN], *b = c->d[i];
   double y[AN_NHEAD];
   b->t = a->t;
   an_head_pack(a, y);
   an_head_unpack(y, b);
-  s->t[SYS_SIDE] = a->t;
+  s->t[i] = a->t;
+}
+
+/* The main instance's head state into the side one. */
+static int to_side(an_system *s) {
+  continuous *c = (continuous *)s;
+  if (!c->d[SYS_SIDE] && !(c->d[SYS_SIDE] = an_data_create(c->m))) return -1;
+  from_main(s, SYS_SIDE);
   return 0;
 }
 
@@ -160,14 +166,9 @@ static int ahead(an_system *s) {
   }
   /* the head state alone: the first step computes its acceleration, on the
    * trajectory's thread (here, save's would delay its start by 0.24 ms) */
-  an_data *a = c->d[SYS_MAIN], *b = c->d[SYS_AHEAD];
-  double y[AN_NHEAD];
-  b->t = a->t;
-  an_head_pack(a, y);
-  an_head_unpack(y, b);
-  b->nstep = a->nstep;
-  b->dt_last = a->dt_last;
-  s->t[SYS_AHEAD] = a->t;
+  from_main(s, SYS_AHEAD);
+  c->d[SYS_AHEAD]->nstep = c->d[SYS_MAIN]->nstep;
+  c->d[SYS_AHEAD]->dt_last = c->d[SYS_MAIN]->dt_last;
   return 0;
 }
 
