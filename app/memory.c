@@ -15,8 +15,32 @@
 #endif
 #define HUGE_PAGE ((uintptr_t)2 << 20)
 
+extern char __data_start[], _end[]; /* the program's .data and .bss (the linker's) */
+
+/* Fault in the program's writable data at once: 20 pages, each faulted
+ * alone on first write otherwise (no fault-around for a write). */
+static void prefault_data(uintptr_t page) {
+  const uintptr_t a = (uintptr_t)__data_start & ~(page - 1), b = (uintptr_t)_end;
+  if (b > a) madvise((void *)a, b - a, MADV_POPULATE_WRITE);
+}
+
 /* Where malloc's first growth lands (kept, so that it is not optimised away). */
 static void *volatile first_block;
+
+/* The untouched rest of the heap malloc made before main (the C library's
+ * start takes a block: 132 kB grown, a few hundred bytes used), kept. */
+static void *volatile first_heap_rest;
+
+/* Take that rest out of malloc's hands, untouched.  Once the heap moves to
+ * the 2 MB boundary, malloc keeps it as a free block and served the run's
+ * first small blocks from it, on fresh 4 kB pages: 17 page faults (0.16 ms)
+ * for the second thread's ring alone, and about 30 in all. */
+static void take_first_heap(void) {
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || __GLIBC_MINOR__ >= 33)
+  const size_t top = mallinfo2().keepcost, keep = 4096; /* the top block's size; a page left */
+  if (top > 4 * keep) first_heap_rest = malloc(top - keep);
+#endif
+}
 
 /* Start malloc's heap one page below a 2 MB boundary, grow it by more than
  * `bytes`, ask for transparent huge pages over the `bytes` from the boundary
@@ -37,6 +61,8 @@ void app_heap_reserve(size_t bytes) {
 #endif
   mallopt(M_TOP_PAD, 0); /* the heap is the first block: the free space then is the huge pages */
   const uintptr_t page = 4096, len = (bytes + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1);
+  take_first_heap();
+  prefault_data(page);
   uintptr_t brk0 = (uintptr_t)sbrk(0);
   uintptr_t start = (brk0 + page + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1);
   if (brk0 != (uintptr_t)-1 && sbrk((intptr_t)(start - page - brk0)) != (void *)-1) {

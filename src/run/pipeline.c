@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <time.h>
 
+#include "engine.h" /* an_cache_spare */
 #include "pipeline.h"
 
 #define RING 256         /* grid states in flight at most (the loop's thread may do 1 ms of sink work) */
@@ -20,6 +21,7 @@
 #define AHEAD_IDLE 32    /* states ahead of the loop's thread past which the trajectory's does sink work */
 #define BEHIND 8         /* states in the ring past which the trajectory's thread computes the rows' momentum */
 #define GO_SPIN_NS 5000000LL /* the new thread spins this long for its system (a wake costs 0.1 to 1 ms) */
+#define SPARE_BYTES ((size_t)6 << 20) /* shape slots faulted in ahead: the spiral example's 5.2 MB */
 #define TAIL_SPIN_NS 5000000LL /* the trajectory made, it waits this long for more of the sink's work */
 
 typedef struct {
@@ -37,6 +39,7 @@ struct an_pipe {
   _Atomic int quit;       /* the loop is done: the trajectory stops */
   _Atomic int go;         /* sys is set: the trajectory starts */
   _Atomic int orphan;     /* dropped unused: the thread releases p itself */
+  int ahead;              /* started by an_run_prestart, before its run's configuration is read */
   an_sink *_Atomic sink;  /* begun: its work ahead, once the trajectory is made */
   _Atomic int sleepers;   /* threads waiting on cv */
   pthread_mutex_t mu;
@@ -112,6 +115,10 @@ static int put(an_pipe *p, const entry *e) {
  * failed step, the stop flag or the loop's quit. */
 static void *trajectory(void *arg) {
   an_pipe *p = arg;
+  if (p->ahead) { /* started before its run: that run's shape slots, faulted in while it is set up */
+    an_cache_spare(SPARE_BYTES);
+    while (!can_go(p) && an_cache_spare_fault()) {}
+  }
   wait_spin(p, can_go, GO_SPIN_NS);
   if (atomic_load(&p->quit)) {
     if (atomic_load(&p->orphan)) { /* detached: nobody joins it */
@@ -192,10 +199,12 @@ int an_pipe_possible(const an_config *c) {
 /* A thread started ahead of the next run (an_run_prestart), not yet claimed. */
 static an_pipe *_Atomic prestarted;
 
-/* A new trajectory's thread, waiting for its system. */
-static an_pipe *pipe_new(void) {
+/* A new trajectory's thread, waiting for its system; ahead: started before
+ * its run (an_run_prestart). */
+static an_pipe *pipe_new(int ahead) {
   an_pipe *p = calloc(1, sizeof *p);
   if (!p) return NULL;
+  p->ahead = ahead;
   if (pthread_mutex_init(&p->mu, NULL)) {
     free(p);
     return NULL;
@@ -224,7 +233,7 @@ static an_pipe *pipe_new(void) {
  * the one started ahead, if any. */
 an_pipe *an_pipe_spawn(volatile sig_atomic_t *stop) {
   an_pipe *p = atomic_exchange(&prestarted, NULL);
-  if (!p) p = pipe_new();
+  if (!p) p = pipe_new(0);
   if (p) p->stop = stop; /* read by the thread after an_pipe_go */
   return p;
 }
@@ -246,7 +255,7 @@ void an_pipe_drop_prestarted(void) {
 /* Start the next run's second thread now (an_run_options.threads 2). */
 void an_run_prestart(void) {
   if (atomic_load(&prestarted)) return;
-  an_pipe *p = pipe_new(), *none = NULL;
+  an_pipe *p = pipe_new(1), *none = NULL;
   if (p && !atomic_compare_exchange_strong(&prestarted, &none, p)) an_pipe_end(p);
 }
 
