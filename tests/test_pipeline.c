@@ -3,7 +3,8 @@
  * the five examples, a towed run, outputs off the grid, a run that fails;
  * a stop that takes effect after the steps already made; and the head
  * acceleration that the fields solve, reused as the next step's first
- * stage, changes no bit of the trajectory. */
+ * stage, changes no bit of the trajectory; the fields rows' velocities,
+ * computed for them alone, are an_fields'. */
 #define _XOPEN_SOURCE 700
 #include "testutil.h"
 
@@ -251,12 +252,80 @@ static void test_first_stage_reuse(void **state) {
   an_config_free(&c);
 }
 
+/* Column c of a table's column names. */
+static int column(const char *const *cols, int nc, const char *name) {
+  for (int c = 0; c < nc; c++)
+    if (!strcmp(cols[c], name)) return c;
+  fail_msg("no column %s", name);
+  return -1;
+}
+
+/* The fields rows' velocities and spins (the run loop computes the nodes'
+ * motion only for them, an_fields_motion) at snapshots on the grid and off
+ * it (reached by the side instance), one thread and two: those of an_fields
+ * at the same state, stepped alone, to the bit. */
+static void test_snapshot_motion(void **state) {
+  (void)state;
+  char *sets[] = {"output.snapshots=[1.0, 1.01, 2.0]"};
+  an_config c = example("spiral", 2.0, 1, sets);
+  an_model *m = tu_model(&c);
+  an_data *d = an_data_create(m), *side = an_data_create(m);
+  const double dt = c.numerics.dt;
+  static const char *const v[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
+  for (int threads = 1; threads <= 2; threads++) {
+    an_run_summary sum;
+    int rc, nr, nc, seen = 0;
+    an_sink *k = run_on(&c, threads, NULL, &sum, &rc);
+    assert_int_equal(rc, 0);
+    const char *const *cols;
+    const double *f = an_sink_memory_table(k, AN_TAB_FIELDS, &nr, &nc, &cols);
+    assert_true(f && nr == 3 * m->nnode);
+    an_reset(m, d);
+    for (int s = 0; s < 3; s++) {
+      const double ts = f[(size_t)(s * m->nnode) * nc];
+      an_data *at = d;
+      if (ts == 1.01) { /* from the grid state at 1 s */
+        an_reset(m, side);
+        memcpy(side->r_o, d->r_o, sizeof d->r_o);
+        memcpy(side->q_o, d->q_o, sizeof d->q_o);
+        memcpy(side->v_o, d->v_o, sizeof d->v_o);
+        memcpy(side->w_o, d->w_o, sizeof d->w_o);
+        side->t = d->t;
+        assert_int_equal(an_step(m, side, ts), AN_OK);
+        at = side;
+      } else {
+        for (long long g = llround(d->t / dt) + 1; d->t < ts; g++)
+          assert_int_equal(an_step(m, d, (double)g * dt), AN_OK);
+      }
+      assert_true(at->t == ts);
+      assert_int_equal(an_fields(m, at), AN_OK);
+      for (int j = 0; j < m->nnode; j++) {
+        const double *row = f + (size_t)(s * m->nnode + j) * nc;
+        for (int q = 0; q < 6; q++) {
+          const double want = q < 3 ? at->rdot[3 * j + q] : at->omega[3 * j + q - 3];
+          if (row[column(cols, nc, v[q])] != want)
+            fail_msg("%d thread(s), t = %g, node %d: %s = %.17g, an_fields %.17g", threads, ts,
+                     j, v[q], row[column(cols, nc, v[q])], want);
+        }
+        seen++;
+      }
+    }
+    assert_int_equal(seen, 3 * m->nnode);
+    an_run_summary_free(&sum);
+    an_sink_free(k);
+  }
+  an_data_free(d);
+  an_data_free(side);
+  an_model_free(m);
+  an_config_free(&c);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_examples),     cmocka_unit_test(test_off_grid_and_towed),
       cmocka_unit_test(test_failures),     cmocka_unit_test(test_stop),
       cmocka_unit_test(test_not_applicable), cmocka_unit_test(test_first_stage_reuse),
-      cmocka_unit_test(test_prestart),
+      cmocka_unit_test(test_prestart),     cmocka_unit_test(test_snapshot_motion),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

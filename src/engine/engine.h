@@ -235,8 +235,10 @@ void an_memo_put(an_memo *c, double t, const double y[AN_NHEAD], const double v[
  * which it fills before owner reads them (the two-thread loop) */
 an_data *an_data_create_sharing(const an_model *m, an_data *owner);
 /* kinematics.c */
-/* an_fields without the orientations d->q, then those alone (forward.c). */
-an_status an_fields_except_orientation(const an_model *m, an_data *d);
+/* an_fields in parts (forward.c): all but the orientations d->q and the
+ * nodes' velocities and accelerations, then those (at the same state). */
+an_status an_fields_loads(const an_model *m, an_data *d);
+void an_fields_motion(const an_model *m, an_data *d);
 void an_fields_orientation(const an_model *m, an_data *d);
 void an_shape_compute(const an_model *m, an_work *wk, double t, struct an_shape *s);
 const struct an_shape *an_shape_at(const an_model *m, an_work *wk, double t, int *computed);

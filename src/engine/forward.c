@@ -157,40 +157,80 @@ static AN_HOT void power_densities(const an_model *restrict m, const struct an_s
   }
 }
 
-/* The fields at every node (p = 2i) of shape s, head velocities hv and head
- * acceleration acc (F_o), R = R_o: positions, velocities (eqs. 50-51) and
- * accelerations (eq. 62) in the earth frame, n and M in the section frame
- * and d/dX of both, (Q^T y)' = Q^T y' - K x Q^T y (K = wk->K at the
- * points); |n| and |M| into wk->sums (0..N-1, P..P+N-1).  One pass over the
- * nodes without calls, the helpers' arithmetic written out in their order
- * (the same bits as an_shape_point, an_mulv and an_cross): one thread's
- * spiral 15.80 -> 15.44 ms (docs/performance.md). */
-static AN_HOT void node_fields(const an_model *restrict m, const struct an_shape *restrict s,
-                               const double R[9], const an_headvel *hv, const double acc[6],
-                               an_work *restrict wk, an_data *restrict d) {
-  const int P = m->npoint, N = m->nnode;
-  const double *restrict S = s->S;
-  AN_SHAPE_COLUMNS(S, P);
-  const double *restrict AX = S + (size_t)AN_S_A * P, *restrict AY = AX + P, *restrict AZ = AY + P;
-  const double *restrict GX = S + (size_t)AN_S_G * P, *restrict GY = GX + P, *restrict GZ = GY + P;
-  const double *restrict np = wk->np, *restrict Cp = wk->Cp, *restrict nd = wk->nd;
-  const double *restrict tau = wk->tau, *restrict K = wk->K;
-  double *restrict r = d->r, *restrict rdot = d->rdot, *restrict omega = d->omega;
-  double *restrict rddot = d->rddot, *restrict omegadot = d->omegadot;
-  double *restrict n = d->n, *restrict M = d->M, *restrict dn = d->dn, *restrict dM = d->dM;
-  double *restrict nn = wk->sums, *restrict mm = wk->sums + P;
-  const double R0 = R[0], R1 = R[1], R2 = R[2], R3 = R[3], R4 = R[4], R5 = R[5];
-  const double R6 = R[6], R7 = R[7], R8 = R[8];
-  const double w0 = hv->w[0], w1 = hv->w[1], w2 = hv->w[2];
-  const double v0 = hv->v[0], v1 = hv->v[1], v2 = hv->v[2];
-  const double a0 = acc[0], a1 = acc[1], a2 = acc[2], b0 = acc[3], b1 = acc[4], b2 = acc[5];
-  const double o0 = d->r_o[0], o1 = d->r_o[1], o2 = d->r_o[2];
 #define MULV(A0, A1, A2, A3, A4, A5, A6, A7, A8, x, y, z, X, Y, Z)                       \
   const double X = A0 * (x) + A1 * (y) + A2 * (z), Y = A3 * (x) + A4 * (y) + A5 * (z);  \
   const double Z = A6 * (x) + A7 * (y) + A8 * (z)
 #define CROSS(ax, ay, az, bx, by, bz, X, Y, Z)                                            \
   const double X = (ay) * (bz) - (az) * (by), Y = (az) * (bx) - (ax) * (bz);              \
   const double Z = (ax) * (by) - (ay) * (bx)
+
+/* The loads at every node (p = 2i) of shape s, R = R_o: positions (earth
+ * frame), n and M in the section frame and d/dX of both, (Q^T y)' = Q^T y'
+ * - K x Q^T y (K = wk->K at the points); |n| and |M| into wk->sums (0..N-1,
+ * P..P+N-1).  One pass over the nodes without calls, the helpers'
+ * arithmetic written out in their order (the same bits as an_shape_point,
+ * an_mulv and an_cross): one thread's spiral 15.80 -> 15.44 ms
+ * (docs/performance.md). */
+static AN_HOT void node_loads(const an_model *restrict m, const struct an_shape *restrict s,
+                              const double R[9], an_work *restrict wk, an_data *restrict d) {
+  const int P = m->npoint, N = m->nnode;
+  const double *restrict S = s->S;
+  AN_SHAPE_Q(S, P);
+  const double *restrict PX = S + (size_t)AN_S_P * P, *restrict PY = PX + P, *restrict PZ = PY + P;
+  const double *restrict np = wk->np, *restrict Cp = wk->Cp, *restrict nd = wk->nd;
+  const double *restrict tau = wk->tau, *restrict K = wk->K;
+  double *restrict r = d->r, *restrict n = d->n, *restrict M = d->M, *restrict dn = d->dn;
+  double *restrict dM = d->dM, *restrict nn = wk->sums, *restrict mm = wk->sums + P;
+  const double R0 = R[0], R1 = R[1], R2 = R[2], R3 = R[3], R4 = R[4], R5 = R[5];
+  const double R6 = R[6], R7 = R[7], R8 = R[8];
+  const double o0 = d->r_o[0], o1 = d->r_o[1], o2 = d->r_o[2];
+#pragma GCC ivdep
+  for (int i = 0; i < N; i++) {
+    const int p = 2 * i;
+    const double q0 = Q00[p], q1 = Q01[p], q2 = Q02[p], q3 = Q10[p], q4 = Q11[p], q5 = Q12[p];
+    const double q6 = Q20[p], q7 = Q21[p], q8 = Q22[p];
+    /* r_e = Q x_s (an_shape_point), then in the earth frame */
+    MULV(q0, q1, q2, q3, q4, q5, q6, q7, q8, PX[p], PY[p], PZ[p], rx, ry, rz);
+    MULV(R0, R1, R2, R3, R4, R5, R6, R7, R8, rx, ry, rz, xx, xy, xz);
+    r[3 * i] = o0 + xx;
+    r[3 * i + 1] = o1 + xy;
+    r[3 * i + 2] = o2 + xz;
+    /* n, M in the section frame (Q^T) and their X-derivatives */
+    MULV(q0, q3, q6, q1, q4, q7, q2, q5, q8, np[3 * p], np[3 * p + 1], np[3 * p + 2], n0, n1, n2);
+    MULV(q0, q3, q6, q1, q4, q7, q2, q5, q8, Cp[3 * p], Cp[3 * p + 1], Cp[3 * p + 2], M0, M1, M2);
+    MULV(q0, q3, q6, q1, q4, q7, q2, q5, q8, nd[3 * p], nd[3 * p + 1], nd[3 * p + 2], t0, t1, t2);
+    MULV(q0, q3, q6, q1, q4, q7, q2, q5, q8, tau[3 * p], tau[3 * p + 1], tau[3 * p + 2], u0, u1,
+         u2);
+    const double K0 = K[3 * p], K1 = K[3 * p + 1], K2 = K[3 * p + 2];
+    CROSS(K0, K1, K2, n0, n1, n2, kn0, kn1, kn2);
+    CROSS(K0, K1, K2, M0, M1, M2, km0, km1, km2);
+    n[3 * i] = n0, n[3 * i + 1] = n1, n[3 * i + 2] = n2;
+    M[3 * i] = M0, M[3 * i + 1] = M1, M[3 * i + 2] = M2;
+    dn[3 * i] = t0 - kn0, dn[3 * i + 1] = t1 - kn1, dn[3 * i + 2] = t2 - kn2;
+    dM[3 * i] = u0 - km0, dM[3 * i + 1] = u1 - km1, dM[3 * i + 2] = u2 - km2;
+    nn[i] = sqrt(n0 * n0 + n1 * n1 + n2 * n2);
+    mm[i] = sqrt(M0 * M0 + M1 * M1 + M2 * M2);
+  }
+}
+
+/* The motion at every node (p = 2i) of shape s, head velocities hv and
+ * head acceleration acc (F_o), R = R_o: velocities (eqs. 50-51) and
+ * accelerations (eq. 62) in the earth frame.  One pass, as node_loads. */
+static AN_HOT void node_motion(const an_model *restrict m, const struct an_shape *restrict s,
+                               const double R[9], const an_headvel *hv, const double acc[6],
+                               an_data *restrict d) {
+  const int P = m->npoint, N = m->nnode;
+  const double *restrict S = s->S;
+  AN_SHAPE_COLUMNS(S, P);
+  const double *restrict AX = S + (size_t)AN_S_A * P, *restrict AY = AX + P, *restrict AZ = AY + P;
+  const double *restrict GX = S + (size_t)AN_S_G * P, *restrict GY = GX + P, *restrict GZ = GY + P;
+  double *restrict rdot = d->rdot, *restrict omega = d->omega;
+  double *restrict rddot = d->rddot, *restrict omegadot = d->omegadot;
+  const double R0 = R[0], R1 = R[1], R2 = R[2], R3 = R[3], R4 = R[4], R5 = R[5];
+  const double R6 = R[6], R7 = R[7], R8 = R[8];
+  const double w0 = hv->w[0], w1 = hv->w[1], w2 = hv->w[2];
+  const double v0 = hv->v[0], v1 = hv->v[1], v2 = hv->v[2];
+  const double a0 = acc[0], a1 = acc[1], a2 = acc[2], b0 = acc[3], b1 = acc[4], b2 = acc[5];
 #pragma GCC ivdep
   for (int i = 0; i < N; i++) {
     const int p = 2 * i;
@@ -202,10 +242,6 @@ static AN_HOT void node_fields(const an_model *restrict m, const struct an_shape
     MULV(q0, q1, q2, q3, q4, q5, q6, q7, q8, UX[p], UY[p], UZ[p], ux, uy, uz);
     MULV(q0, q1, q2, q3, q4, q5, q6, q7, q8, AX[p], AY[p], AZ[p], ax, ay, az);
     MULV(q0, q1, q2, q3, q4, q5, q6, q7, q8, GX[p], GY[p], GZ[p], gx, gy, gz);
-    MULV(R0, R1, R2, R3, R4, R5, R6, R7, R8, rx, ry, rz, xx, xy, xz);
-    r[3 * i] = o0 + xx;
-    r[3 * i + 1] = o1 + xy;
-    r[3 * i + 2] = o2 + xz;
     /* velocities (eqs. 50-51) */
     const double om0 = w0 + sx, om1 = w1 + sy, om2 = w2 + sz;
     CROSS(w0, w1, w2, rx, ry, rz, wr0, wr1, wr2);
@@ -226,38 +262,46 @@ static AN_HOT void node_fields(const an_model *restrict m, const struct an_shape
     MULV(R0, R1, R2, R3, R4, R5, R6, R7, R8, h0, h1, h2, l0, l1, l2);
     rddot[3 * i] = k0, rddot[3 * i + 1] = k1, rddot[3 * i + 2] = k2;
     omegadot[3 * i] = l0, omegadot[3 * i + 1] = l1, omegadot[3 * i + 2] = l2;
-    /* n, M in the section frame (Q^T) and their X-derivatives */
-    MULV(q0, q3, q6, q1, q4, q7, q2, q5, q8, np[3 * p], np[3 * p + 1], np[3 * p + 2], n0, n1, n2);
-    MULV(q0, q3, q6, q1, q4, q7, q2, q5, q8, Cp[3 * p], Cp[3 * p + 1], Cp[3 * p + 2], M0, M1, M2);
-    MULV(q0, q3, q6, q1, q4, q7, q2, q5, q8, nd[3 * p], nd[3 * p + 1], nd[3 * p + 2], t0, t1, t2);
-    MULV(q0, q3, q6, q1, q4, q7, q2, q5, q8, tau[3 * p], tau[3 * p + 1], tau[3 * p + 2], u0, u1,
-         u2);
-    const double K0 = K[3 * p], K1 = K[3 * p + 1], K2 = K[3 * p + 2];
-    CROSS(K0, K1, K2, n0, n1, n2, kn0, kn1, kn2);
-    CROSS(K0, K1, K2, M0, M1, M2, km0, km1, km2);
-    n[3 * i] = n0, n[3 * i + 1] = n1, n[3 * i + 2] = n2;
-    M[3 * i] = M0, M[3 * i + 1] = M1, M[3 * i + 2] = M2;
-    dn[3 * i] = t0 - kn0, dn[3 * i + 1] = t1 - kn1, dn[3 * i + 2] = t2 - kn2;
-    dM[3 * i] = u0 - km0, dM[3 * i + 1] = u1 - km1, dM[3 * i + 2] = u2 - km2;
-    nn[i] = sqrt(n0 * n0 + n1 * n1 + n2 * n2);
-    mm[i] = sqrt(M0 * M0 + M1 * M1 + M2 * M2);
   }
+}
 #undef MULV
 #undef CROSS
-}
 
 /* Both space loops at the current state: kinematic fields (earth frame), n and
  * M (section frame) with their X-derivatives, and the tail residuals; towed,
  * the head's acceleration is 0 and d->tow the wrench that keeps it so. */
 an_status an_fields(const an_model *m, an_data *d) {
-  an_status st = an_fields_except_orientation(m, d);
-  if (st == AN_OK) an_fields_orientation(m, d);
+  an_status st = an_fields_loads(m, d);
+  if (st == AN_OK) {
+    an_fields_motion(m, d);
+    an_fields_orientation(m, d);
+  }
   return st;
 }
 
-/* an_fields without d->q (the run loop's every step: the orientations only
- * where a row needs them). */
-an_status an_fields_except_orientation(const an_model *m, an_data *d) {
+/* The head acceleration at the current state for the fields: 0 towed (the
+ * tow's wrench keeps it so), else eq. 61 (kept from an_fields_loads). */
+static int fields_acc(const an_model *m, an_data *d, const struct an_shape *s,
+                      const an_headvel *hv, const double y[AN_NHEAD], double acc[6]) {
+  if (!m->cfg.tow.on) return head_acc(m, d, s, hv, y, acc);
+  memset(acc, 0, 6 * sizeof(double));
+  return 1;
+}
+
+/* The nodes' velocities d->rdot, d->omega and accelerations d->rddot,
+ * d->omegadot (earth frame, eqs. 50-51, 62) at the current state, after
+ * an_fields_loads there (the run loop: at the rows that write them). */
+void an_fields_motion(const an_model *m, an_data *d) {
+  double R[9], acc[6], y[AN_NHEAD];
+  an_headvel hv;
+  const struct an_shape *s = current_y(m, d, R, &hv, y);
+  if (fields_acc(m, d, s, &hv, y, acc)) node_motion(m, s, R, &hv, acc, d);
+}
+
+/* an_fields without the orientations d->q and the nodes' motion (the run
+ * loop's every step: those only where a row needs them): the loads, the
+ * nodes' places, the head's acceleration, the power and the residuals. */
+an_status an_fields_loads(const an_model *m, an_data *d) {
   an_work *wk = d->work;
   double R[9], acc[6], y[AN_NHEAD];
   an_headvel hv;
@@ -279,8 +323,8 @@ an_status an_fields_except_orientation(const an_model *m, an_data *d) {
   an_gait_eval(m, wk, d->t, wk->K, wk->Kd, wk->Kdd);
   double nmax = 0, Mmax = 0;
   const int P = m->npoint;
-  node_fields(m, s, R, &hv, acc, wk, d);
-  for (int i = 0; i < m->nnode; i++) { /* |n| and |M| at the nodes (node_fields) */
+  node_loads(m, s, R, wk, d);
+  for (int i = 0; i < m->nnode; i++) { /* |n| and |M| at the nodes (node_loads) */
     if (wk->sums[i] > nmax) nmax = wk->sums[i];
     if (wk->sums[P + i] > Mmax) Mmax = wk->sums[P + i];
   }

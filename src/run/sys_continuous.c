@@ -89,7 +89,7 @@ static an_status step(an_system *s, int i, double t_stop) {
 static an_status fields(an_system *s, int i) {
   continuous *c = (continuous *)s;
   an_data *d = c->d[i];
-  an_status st = an_fields_except_orientation(c->m, d); /* d->q in emit, where used */
+  an_status st = an_fields_loads(c->m, d); /* d->q and the motion in emit, where used */
   if (st) return st; /* n and M not finite among them */
   size_t N = (size_t)c->m->nnode;
   if (!an_finite(d->r, 3 * N) || !an_finite(d->a_o, 3) || !an_finite(d->dw_o, 3) ||
@@ -211,6 +211,7 @@ static int emit(an_system *s, int i, an_sink *k, int sample, int snap, int frame
   const double *Kw = ((const an_work *)d->work)->K, *Kdw = ((const an_work *)d->work)->Kd;
   int body_law = cf->gait.type == AN_GAIT_USER && cf->gait.user_body_fn; /* once per shape */
   if (snap || frame) an_fields_orientation(m, d);
+  if (snap) an_fields_motion(m, d);
   if (snap)
     for (int j = 0; j < m->nnode; j++) {
       double K[3], Kd[3], Kdd[3], G[3], *r = s->row;
