@@ -163,6 +163,13 @@ static AN_HOT void power_densities(const an_model *restrict m, const struct an_s
 #define CROSS(ax, ay, az, bx, by, bz, X, Y, Z)                                            \
   const double X = (ay) * (bz) - (az) * (by), Y = (az) * (bx) - (ax) * (bz);              \
   const double Z = (ax) * (by) - (ay) * (bx)
+/* R's entries R0..R8, and Q's q0..q8 at point p (row-major) */
+#define R_ENTRIES(R)                                                                      \
+  const double R0 = R[0], R1 = R[1], R2 = R[2], R3 = R[3], R4 = R[4], R5 = R[5];          \
+  const double R6 = R[6], R7 = R[7], R8 = R[8]
+#define NODE_Q(p)                                                                         \
+  const double q0 = Q00[p], q1 = Q01[p], q2 = Q02[p], q3 = Q10[p], q4 = Q11[p];           \
+  const double q5 = Q12[p], q6 = Q20[p], q7 = Q21[p], q8 = Q22[p]
 
 /* The loads at every node (p = 2i) of shape s, R = R_o: positions (earth
  * frame), n and M in the section frame and d/dX of both, (Q^T y)' = Q^T y'
@@ -181,14 +188,12 @@ static AN_HOT void node_loads(const an_model *restrict m, const struct an_shape 
   const double *restrict tau = wk->tau, *restrict K = wk->K;
   double *restrict r = d->r, *restrict n = d->n, *restrict M = d->M, *restrict dn = d->dn;
   double *restrict dM = d->dM, *restrict nn = wk->sums, *restrict mm = wk->sums + P;
-  const double R0 = R[0], R1 = R[1], R2 = R[2], R3 = R[3], R4 = R[4], R5 = R[5];
-  const double R6 = R[6], R7 = R[7], R8 = R[8];
+  R_ENTRIES(R);
   const double o0 = d->r_o[0], o1 = d->r_o[1], o2 = d->r_o[2];
 #pragma GCC ivdep
   for (int i = 0; i < N; i++) {
     const int p = 2 * i;
-    const double q0 = Q00[p], q1 = Q01[p], q2 = Q02[p], q3 = Q10[p], q4 = Q11[p], q5 = Q12[p];
-    const double q6 = Q20[p], q7 = Q21[p], q8 = Q22[p];
+    NODE_Q(p);
     /* r_e = Q x_s (an_shape_point), then in the earth frame */
     MULV(q0, q1, q2, q3, q4, q5, q6, q7, q8, PX[p], PY[p], PZ[p], rx, ry, rz);
     MULV(R0, R1, R2, R3, R4, R5, R6, R7, R8, rx, ry, rz, xx, xy, xz);
@@ -226,16 +231,14 @@ static AN_HOT void node_motion(const an_model *restrict m, const struct an_shape
   const double *restrict GX = S + (size_t)AN_S_G * P, *restrict GY = GX + P, *restrict GZ = GY + P;
   double *restrict rdot = d->rdot, *restrict omega = d->omega;
   double *restrict rddot = d->rddot, *restrict omegadot = d->omegadot;
-  const double R0 = R[0], R1 = R[1], R2 = R[2], R3 = R[3], R4 = R[4], R5 = R[5];
-  const double R6 = R[6], R7 = R[7], R8 = R[8];
+  R_ENTRIES(R);
   const double w0 = hv->w[0], w1 = hv->w[1], w2 = hv->w[2];
   const double v0 = hv->v[0], v1 = hv->v[1], v2 = hv->v[2];
   const double a0 = acc[0], a1 = acc[1], a2 = acc[2], b0 = acc[3], b1 = acc[4], b2 = acc[5];
 #pragma GCC ivdep
   for (int i = 0; i < N; i++) {
     const int p = 2 * i;
-    const double q0 = Q00[p], q1 = Q01[p], q2 = Q02[p], q3 = Q10[p], q4 = Q11[p], q5 = Q12[p];
-    const double q6 = Q20[p], q7 = Q21[p], q8 = Q22[p];
+    NODE_Q(p);
     /* x_h = Q x_s for r_e, w, u, a, g0 (an_shape_point) */
     MULV(q0, q1, q2, q3, q4, q5, q6, q7, q8, PX[p], PY[p], PZ[p], rx, ry, rz);
     MULV(q0, q1, q2, q3, q4, q5, q6, q7, q8, WX[p], WY[p], WZ[p], sx, sy, sz);
@@ -266,6 +269,8 @@ static AN_HOT void node_motion(const an_model *restrict m, const struct an_shape
 }
 #undef MULV
 #undef CROSS
+#undef R_ENTRIES
+#undef NODE_Q
 
 /* Both space loops at the current state: kinematic fields (earth frame), n and
  * M (section frame) with their X-derivatives, and the tail residuals; towed,
