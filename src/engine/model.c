@@ -34,13 +34,14 @@ void an_cache_spare(size_t bytes) {
 }
 
 /* Fault in the spare's next 2 MB page (its kernel's clearing, 0.2 ms, off
- * the run's path); 0 when all are. */
+ * the run's path), from the last: the ramp's slots, made after the phase
+ * slots, are the first a run touches; 0 when all are. */
 int an_cache_spare_fault(void) {
   char *b = atomic_load(&spare.base);
   size_t k = atomic_load(&spare.faulted);
   if (!b || k >= spare.len) return 0;
 #ifdef MADV_POPULATE_WRITE
-  madvise(b + k, HUGE_PAGE, MADV_POPULATE_WRITE);
+  madvise(b + spare.len - k - HUGE_PAGE, HUGE_PAGE, MADV_POPULATE_WRITE);
 #endif
   atomic_store(&spare.faulted, k + HUGE_PAGE);
   return 1;
