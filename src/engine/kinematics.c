@@ -91,7 +91,7 @@ static inline void rot_step(double *restrict S, double *restrict H, int P, int s
 /* Translation densities at every point (SoA in and out): t1 (eq. 49),
  * w x t1 (eq. 51), a x t1 + w x (w x t1) (eq. 53 at omega_o = 0); Q in S,
  * w and a in H (components 3-5 and 9-11). */
-static void trans_densities(int P, const double *restrict S, const double *restrict H,
+static AN_HOT void trans_densities(int P, const double *restrict S, const double *restrict H,
                             double *restrict tr) {
 #pragma GCC ivdep
   for (int p = 0; p < P; p++) {
@@ -116,7 +116,7 @@ static void trans_densities(int P, const double *restrict S, const double *restr
  * in its components 3-5 and 6-8), the densities of r_e, u and g0 are
  * gam, w x gam + gd, a x gam + w x (w x gam) + 2 w x gd + gdd.  G = 0 gives
  * the bits of trans_densities. */
-static void trans_densities_strain(int P, const double *restrict S, const double *restrict H,
+static AN_HOT void trans_densities_strain(int P, const double *restrict S, const double *restrict H,
                                    const double *restrict g, double *restrict tr) {
 #pragma GCC ivdep
   for (int p = 0; p < P; p++) {
@@ -147,15 +147,23 @@ static void trans_densities_strain(int P, const double *restrict S, const double
   }
 }
 
-/* x_s = Q^T x at every point (SoA; Q in S, x and x_s three arrays each). */
-static void to_section(int P, const double *restrict S, const double *restrict x,
-                       double *restrict xs) {
+/* x_s = Q^T x at every point for the five fields of H (r_e, w, u, a, g0:
+ * SoA, three arrays each) into S's AN_S_P.. (Q in S), Q read once. */
+static AN_HOT void to_section(int P, double *restrict S, const double *restrict H) {
+  double *restrict xs = S + (size_t)AN_S_P * P;
 #pragma GCC ivdep
   for (int p = 0; p < P; p++) {
-    const double a = x[p], b = x[P + p], c = x[2 * P + p];
-    xs[p] = S[0 * P + p] * a + S[3 * P + p] * b + S[6 * P + p] * c;
-    xs[P + p] = S[1 * P + p] * a + S[4 * P + p] * b + S[7 * P + p] * c;
-    xs[2 * P + p] = S[2 * P + p] * a + S[5 * P + p] * b + S[8 * P + p] * c;
+    const double q0 = S[0 * P + p], q1 = S[1 * P + p], q2 = S[2 * P + p];
+    const double q3 = S[3 * P + p], q4 = S[4 * P + p], q5 = S[5 * P + p];
+    const double q6 = S[6 * P + p], q7 = S[7 * P + p], q8 = S[8 * P + p];
+    for (int v = 0; v < 5; v++) {
+      const double *restrict x = H + (size_t)(3 * v) * P;
+      const double a = x[p], b = x[P + p], c = x[2 * P + p];
+      double *restrict y = xs + (size_t)(3 * v) * P;
+      y[p] = q0 * a + q3 * b + q6 * c;
+      y[P + p] = q1 * a + q4 * b + q7 * c;
+      y[2 * P + p] = q2 * a + q5 * b + q8 * c;
+    }
   }
 }
 
@@ -261,7 +269,7 @@ AN_HOT void an_shape_compute(const an_model *m, an_work *wk, double t, struct an
   for (int i = 0; i < 6; i++)
     for (int j = 0; j < i; j++) s->II[6 * i + j] = s->II[6 * j + i];
   /* the fields in the section frame: x_s = Q^T x (SoA, after Q in S) */
-  for (int v = 0; v < 5; v++) to_section(P, S, H + 3 * v * P, S + (AN_S_P + 3 * v) * P);
+  to_section(P, S, H);
   if (strain) memcpy(S + (size_t)AN_S_GM * P, wk->gt, 3 * sizeof(double) * (size_t)P);
   s->spd = an_chol(6, s->II, s->Lc);
   s->t = t;
