@@ -115,10 +115,9 @@ static int put(an_pipe *p, const entry *e) {
  * failed step, the stop flag or the loop's quit. */
 static void *trajectory(void *arg) {
   an_pipe *p = arg;
-  if (p->ahead) { /* started before its run: that run's shape slots, faulted in while it is set up */
-    an_cache_spare(SPARE_BYTES);
-    while (!can_go(p) && an_cache_spare_fault()) {}
-  }
+  /* started before its run: that run's shape slots (an_run_prestart
+   * reserved them), faulted in while it is set up */
+  if (p->ahead) while (!can_go(p) && an_cache_spare_fault()) {}
   wait_spin(p, can_go, GO_SPIN_NS);
   if (atomic_load(&p->quit)) {
     if (atomic_load(&p->orphan)) { /* detached: nobody joins it */
@@ -255,6 +254,10 @@ void an_pipe_drop_prestarted(void) {
 /* Start the next run's second thread now (an_run_options.threads 2). */
 void an_run_prestart(void) {
   if (atomic_load(&prestarted)) return;
+  /* the shape slots' pages mapped here, before the configuration is read:
+   * the thread's mapping beside the reading's page faults made them wait
+   * for the address space's lock (0.19 ms) */
+  an_cache_spare(SPARE_BYTES);
   an_pipe *p = pipe_new(1), *none = NULL;
   if (p && !atomic_compare_exchange_strong(&prestarted, &none, p)) an_pipe_end(p);
 }
