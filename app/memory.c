@@ -17,8 +17,9 @@
 
 extern char __data_start[], _end[]; /* the program's .data and .bss (the linker's) */
 
-/* Fault in the program's writable data at once: 20 pages, each faulted
- * alone on first write otherwise (no fault-around for a write). */
+/* Fault in the program's writable data (.data, .bss: 20 pages) at once: a
+ * write fault maps one page, without fault-around.  Most are written before
+ * main; this saves the 4 faults of the others. */
 static void prefault_data(uintptr_t page) {
   const uintptr_t a = (uintptr_t)__data_start & ~(page - 1), b = (uintptr_t)_end;
   if (b > a) madvise((void *)a, b - a, MADV_POPULATE_WRITE);

@@ -176,8 +176,7 @@ static AN_HOT void power_densities(const an_model *restrict m, const struct an_s
  * - K x Q^T y (K = wk->K at the points); |n| and |M| into wk->sums (0..N-1,
  * P..P+N-1).  One pass over the nodes without calls, the helpers'
  * arithmetic written out in their order (the same bits as an_shape_point,
- * an_mulv and an_cross): one thread's spiral 15.80 -> 15.44 ms
- * (docs/performance.md). */
+ * an_mulv and an_cross; docs/performance.md "node_fields"). */
 static AN_HOT void node_loads(const an_model *restrict m, const struct an_shape *restrict s,
                               const double R[9], an_work *restrict wk, an_data *restrict d) {
   const int P = m->npoint, N = m->nnode;
