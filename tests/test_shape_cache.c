@@ -131,10 +131,13 @@ static void test_ramp_slots(void **state) {
 /* The 2 MB pages made ahead (an_cache_spare, the program's second thread
  * before its run): faulted in a page at a time, the next slots are taken
  * from them while they last, the others from malloc; a run on them gives
- * the same bits; freeing their data leaves them be.  Last: once a process. */
+ * the same bits; closed (the run is over), they are released once their
+ * last block is given back, and none is handed out or made again.  Last:
+ * once a process. */
 static void test_cache_spare(void **state) {
   (void)state;
   const size_t mb2 = (size_t)2 << 20;
+  an_cache_spare_close(); /* no spare yet: closes nothing */
   an_cache_spare(3 * mb2);
   an_cache_spare(8 * mb2); /* once: ignored */
   int faulted = 0;
@@ -146,21 +149,28 @@ static void test_cache_spare(void **state) {
   an_data *w = an_data_create_sharing(m, a);  /* the ramp's: 1.7 MB, the third */
   an_data *b = an_data_create(m);             /* none left: malloc's */
   assert_true(a->work->npslot == 100 && a->work->nrslot == 50 && b->work->npslot == 100);
-  assert_true(an_cache_spare_holds(a->work->pslot[0].S));
-  assert_true(an_cache_spare_holds(a->work->pslot[99].S));
-  assert_true(an_cache_spare_holds(a->work->rslot[0].S));
+  const double *pa = a->work->pslot[0].S, *ra = a->work->rslot[0].S;
+  assert_true(an_cache_spare_holds(pa) && an_cache_spare_holds(a->work->pslot[99].S));
+  assert_true(an_cache_spare_holds(ra));
   assert_false(an_cache_spare_holds(b->work->pslot[0].S));
-  assert_false(an_cache_spare_holds(a->work->pslot[0].S - 1));
-  assert_false(an_cache_spare_holds((const char *)a->work->pslot[0].S + 3 * mb2));
+  assert_false(an_cache_spare_holds(pa - 1));
+  assert_false(an_cache_spare_holds((const char *)pa + 3 * mb2));
   assert_int_equal(an_advance(m, a, 3.0), AN_OK);
   assert_int_equal(an_advance(m, b, 3.0), AN_OK);
   assert_memory_equal(a->r_o, b->r_o, sizeof a->r_o);
   assert_memory_equal(a->q_o, b->q_o, sizeof a->q_o);
   assert_memory_equal(a->v_o, b->v_o, sizeof a->v_o);
-  an_data_free(w);
+  an_cache_spare_close(); /* the run is over: released with its last block */
+  assert_true(an_cache_spare_holds(pa));
+  an_data_free(w); /* the ramp's slots are a's: given back with a */
+  assert_true(an_cache_spare_holds(pa));
   an_data_free(a);
+  assert_false(an_cache_spare_holds(pa));
+  assert_false(an_cache_spare_holds(ra));
   an_data_free(b);
-  a = an_data_create(m); /* the spare is not handed out twice */
+  an_cache_spare(3 * mb2); /* once a process: nothing made, nothing to fault */
+  assert_int_equal(an_cache_spare_fault(), 0);
+  a = an_data_create(m);
   assert_false(an_cache_spare_holds(a->work->pslot[0].S));
   an_data_free(a);
   an_model_free(m);

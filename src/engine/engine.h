@@ -199,12 +199,15 @@ void an_gait_table_strain_point(const an_model *m, void *ws, int p, double t, do
                                 double Gd[3], double Gdd[3]);
 void an_gait_table_free(an_model *m);
 
-/* 2 MB pages reserved (once) for the next large caches (the shape slots),
- * faulted in ahead a page at a time, and whether a block lies in them
- * (model.c). */
+/* spare.c: 2 MB pages reserved (once) for the next large caches (the shape
+ * slots), faulted in ahead a page at a time, handed out and given back,
+ * whether a block lies in them, and released once the run is over */
 void an_cache_spare(size_t bytes);
 int an_cache_spare_fault(void);
+void *an_cache_spare_take(size_t len);
+int an_cache_spare_give(void *p);
 int an_cache_spare_holds(const void *p);
+void an_cache_spare_close(void);
 
 /* Grading of a mesh segment's map xi -> X (makes sqrt end singularities smooth). */
 enum { AN_GRADE_UNIFORM = 0, AN_GRADE_LEFT = 1, AN_GRADE_RIGHT = 2 };

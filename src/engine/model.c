@@ -1,6 +1,5 @@
 /* Model and data objects: allocation (once), free, and reset.  The algorithms
  * that read the state are in forward.c, the time steps in integrate.c. */
-#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
@@ -9,60 +8,6 @@
 
 #define HUGE_PAGE ((size_t)2 << 20)
 
-/* 2 MB pages made ahead for the next large caches (an_cache_spare): its
- * start, length, the bytes handed out and the pages faulted in so far. */
-static struct {
-  char *_Atomic base;
-  size_t len;
-  _Atomic size_t used;
-  _Atomic size_t faulted;
-} spare;
-
-/* Reserve `bytes` of 2 MB pages for the large caches made next (the phase
- * and ramp slots), to be faulted in ahead by an_cache_spare_fault; once a
- * process (the program's second thread calls it while the configuration is
- * read: src/run/pipeline.c).  The caches taken from it are never freed. */
-void an_cache_spare(size_t bytes) {
-  size_t len = (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE;
-  void *p = NULL;
-  if (atomic_load(&spare.base) || !len || posix_memalign(&p, HUGE_PAGE, len)) return;
-#ifdef MADV_HUGEPAGE
-  madvise(p, len, MADV_HUGEPAGE);
-#endif
-  spare.len = len;
-  atomic_store(&spare.base, (char *)p);
-}
-
-/* Fault in the spare's next 2 MB page (its kernel's clearing, 0.2 ms, off
- * the run's path), from the last: the ramp's slots, made after the phase
- * slots, are the first a run touches; 0 when all are. */
-int an_cache_spare_fault(void) {
-  char *b = atomic_load(&spare.base);
-  size_t k = atomic_load(&spare.faulted);
-  if (!b || k >= spare.len) return 0;
-#ifdef MADV_POPULATE_WRITE
-  madvise(b + spare.len - k - HUGE_PAGE, HUGE_PAGE, MADV_POPULATE_WRITE);
-#endif
-  atomic_store(&spare.faulted, k + HUGE_PAGE);
-  return 1;
-}
-
-/* The spare's next len bytes, or NULL. */
-static void *from_spare(size_t len) {
-  char *b = atomic_load(&spare.base);
-  if (!b) return NULL;
-  size_t u = atomic_load(&spare.used);
-  while (u + len <= spare.len)
-    if (atomic_compare_exchange_weak(&spare.used, &u, u + len)) return b + u;
-  return NULL;
-}
-
-/* Whether p lies in the spare (never freed: it lasts the process). */
-int an_cache_spare_holds(const void *p) {
-  const char *b = atomic_load(&spare.base);
-  return b && (const char *)p >= b && (const char *)p < b + spare.len;
-}
-
 /* Memory for a large cache, on 2 MB pages where the kernel offers them
  * (madvise): first touched a few 4 kB pages at a time, the phase slots of a
  * 10 s run cost 900 page faults, a third of the run on a virtual machine. */
@@ -70,7 +15,7 @@ static void *alloc_cache(size_t bytes) {
   if (bytes < HUGE_PAGE / 2) return malloc(bytes);
   void *p = NULL;
   size_t len = (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE;
-  if ((p = from_spare(len))) return p;
+  if ((p = an_cache_spare_take(len))) return p; /* faulted in ahead (spare.c) */
   if (posix_memalign(&p, HUGE_PAGE, len)) return NULL;
 #ifdef MADV_HUGEPAGE
   madvise(p, len, MADV_HUGEPAGE); /* advice only: 4 kB pages if refused */
@@ -99,7 +44,7 @@ static int alloc_slots(const an_model *m, int n, int beside, struct an_shape **s
 /* Release slots made by alloc_slots. */
 static void free_slots(struct an_shape *slot) {
   if (!slot) return;
-  if (!an_cache_spare_holds(slot[0].S)) free(slot[0].S);
+  if (!an_cache_spare_give(slot[0].S)) free(slot[0].S);
   free(slot);
 }
 

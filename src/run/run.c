@@ -14,6 +14,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "engine.h" /* an_cache_spare_close */
 #include "pipeline.h"
 #include "system.h"
 
@@ -306,6 +307,7 @@ int an_run(const an_config *cfg, an_sink *sink, const an_run_options *opt,
                                    : an_system_continuous(cfg, err, errlen);
   if (!L.sys) {
     an_pipe_end(L.pipe);
+    an_cache_spare_close();
     return 2;
   }
   L.sink = sink;
@@ -356,6 +358,7 @@ out:
   an_metrics_free(L.metrics);
   free(L.sch.snap);
   L.sys->ops->destroy(L.sys);
+  an_cache_spare_close(); /* the pages an_run_prestart made for this run */
   return rc;
 }
 
