@@ -10,11 +10,14 @@
 /* A hot kernel: on x86-64 with GCC, an AVX2 copy beside the portable one,
  * chosen when the program loads (ifunc; docs/performance.md "Portable
  * build").  The same bits either way: ISO C mode contracts no FMA and no
- * reduction is reordered (make arch-check).  -DAN_NO_DISPATCH turns it off. */
+ * reduction is reordered (make arch-check).  -DAN_NO_DISPATCH turns it off.
+ * On a 64-byte boundary, so that its loops lie the same whatever code
+ * comes before it: the same program was 0.66 ms slower on the spiral with
+ * its kernels at 32 bytes past one (docs/performance.md). */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(AN_NO_DISPATCH)
-#define AN_HOT __attribute__((target_clones("avx2", "default")))
+#define AN_HOT __attribute__((target_clones("avx2", "default"), aligned(64)))
 #else
-#define AN_HOT
+#define AN_HOT __attribute__((aligned(64)))
 #endif
 
 /* c = a x b */
