@@ -69,8 +69,8 @@ typedef struct an_run_summary {
  * configuration is read (the command line does): on a virtual machine a new
  * thread starts 0.1 to 2 ms late.  It waits, spinning for up to 5 ms, then
  * sleeping; the next an_run takes it, or ends it when it runs on one thread.
- * Meanwhile it faults in 6 MB of 2 MB pages that the process's next shape
- * caches take (the spiral example's 5.2 MB), kept for the process's life. */
+ * Meanwhile it faults in 6 MB of 2 MB pages that the next run's shape
+ * caches take (the spiral example's 5.2 MB), released once that run is over. */
 void an_run_prestart(void);
 
 /* Release what a summary owns (its warnings). */
