@@ -236,6 +236,10 @@ valgrind: $(BUILD)/anguilla
 	valgrind --error-exitcode=99 --leak-check=full --show-leak-kinds=all \
 	  --errors-for-leak-kinds=all $(or $(APP_TWIN),$(BUILD)/anguilla) run examples/spiral.yaml \
 	  -o $(BUILD)/valgrind-out --quiet
+	valgrind --error-exitcode=99 --leak-check=full --show-leak-kinds=all \
+	  --errors-for-leak-kinds=all --suppressions=tests/valgrind.supp \
+	  $(or $(APP_TWIN),$(BUILD)/anguilla) run examples/spiral.yaml \
+	  --set output.format=hdf5 -o $(BUILD)/valgrind-out-h5 --quiet
 
 $(BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libanguilla.a
 	$(CC) $(CFLAGS) -fsanitize=fuzzer $< $(BUILD)/libanguilla.a $(LDLIBS) -o $@
