@@ -252,14 +252,6 @@ static void test_first_stage_reuse(void **state) {
   an_config_free(&c);
 }
 
-/* Column c of a table's column names. */
-static int column(const char *const *cols, int nc, const char *name) {
-  for (int c = 0; c < nc; c++)
-    if (!strcmp(cols[c], name)) return c;
-  fail_msg("no column %s", name);
-  return -1;
-}
-
 /* The fields rows' velocities and spins (the run loop computes the nodes'
  * motion only for them, an_fields_motion) at snapshots on the grid and off
  * it (reached by the side instance), one thread and two: those of an_fields
@@ -303,9 +295,9 @@ static void test_snapshot_motion(void **state) {
         const double *row = f + (size_t)(s * m->nnode + j) * nc;
         for (int q = 0; q < 6; q++) {
           const double want = q < 3 ? at->rdot[3 * j + q] : at->omega[3 * j + q - 3];
-          if (row[column(cols, nc, v[q])] != want)
+          if (row[tu_column(cols, nc, v[q])] != want)
             fail_msg("%d thread(s), t = %g, node %d: %s = %.17g, an_fields %.17g", threads, ts,
-                     j, v[q], row[column(cols, nc, v[q])], want);
+                     j, v[q], row[tu_column(cols, nc, v[q])], want);
         }
         seen++;
       }

@@ -7,6 +7,13 @@
 
 #include "engine.h" /* the shape caches: an_shape_at, the slots */
 
+/* Shapes a and b (P points) the same to the bit: the fields and II (the
+ * strain's columns AN_S_GM.. are the shape's only when Gamma is imposed). */
+static void assert_same_shape(const struct an_shape *a, const struct an_shape *b, int P) {
+  assert_memory_equal(a->S, b->S, sizeof(double) * AN_S_GM * (size_t)P);
+  assert_memory_equal(a->II, b->II, sizeof a->II);
+}
+
 /* The phase cache of the periodic regime changes nothing: the same run with
  * every shape computed anew ends at the same state (to rounding). */
 static void test_phase_cache(void **state) {
@@ -50,9 +57,7 @@ static void test_phase_prefill(void **state) {
     assert_int_equal(computed, 0);
     const struct an_shape *r = an_shape_at(m, wb, m->priv->t_periodic + k * m->priv->tslot, &computed);
     assert_int_equal(computed, 1);
-    /* (the strain's columns AN_S_GM.. are the shape's only when Gamma is imposed) */
-    assert_memory_equal(s->S, r->S, sizeof(double) * AN_S_GM * (size_t)P);
-    assert_memory_equal(s->II, r->II, sizeof s->II);
+    assert_same_shape(s, r, P);
     assert_true(s->t == r->t && s->spd == r->spd);
   }
   an_data_free(a);
@@ -95,8 +100,7 @@ static void test_ramp_slots(void **state) {
     assert_ptr_equal(s, &w->work->rslot[k]);
     const struct an_shape *l = an_shape_at(m, lone->work, t, &computed);
     assert_int_equal(computed, 1);
-    assert_memory_equal(s->S, l->S, sizeof(double) * AN_S_GM * (size_t)P);
-    assert_memory_equal(s->II, l->II, sizeof s->II);
+    assert_same_shape(s, l, P);
     assert_true(s->t == t && l->t == t);
   }
   int computed;
@@ -119,8 +123,7 @@ static void test_ramp_slots(void **state) {
     const struct an_shape *s = an_shape_at(m, w->work, (double)k * dt, &computed);
     assert_int_equal(computed, 0);
     const struct an_shape *l = an_shape_at(m, lone->work, (double)k * dt, &computed);
-    assert_memory_equal(s->S, l->S, sizeof(double) * AN_S_GM * (size_t)P);
-    assert_memory_equal(s->II, l->II, sizeof s->II);
+    assert_same_shape(s, l, P);
   }
   an_data_free(r);
   an_data_free(w);

@@ -63,14 +63,6 @@ static void assert_same_table(const an_sink *a, const an_sink *b, an_table tab) 
                x[i], y[i]);
 }
 
-/* Index of column name in cols (fails when absent). */
-static int col_of(const char *const *cols, int nc, const char *name) {
-  for (int j = 0; j < nc; j++)
-    if (!strcmp(cols[j], name)) return j;
-  fail_msg("no column %s", name);
-  return -1;
-}
-
 /* The frames table: nf frames of nn rows each, times f / fps; the
  * rows per frame into *nn. */
 static const double *check_frame_times(const an_sink *k, double fps, int nf, int *nn, int *nc,
@@ -104,9 +96,9 @@ static void assert_frame_is_snapshot(const an_sink *k, double t) {
     assert_non_null(b);
     static const char *const same[] = {"x", "y", "z", "qw", "qx", "qy", "qz", "M1", "M2", "M3"};
     for (int c = 0; c < 10; c++)
-      assert_true(a[col_of(cols, nc, same[c])] == b[col_of(fcols, fc, same[c])]);
-    const double *n = a + col_of(cols, nc, "n1");
-    assert_true(fabs(b[col_of(fcols, fc, "n")] - tu_norm3(n)) <= 1e-12 * (1 + tu_norm3(n)));
+      assert_true(a[tu_column(cols, nc, same[c])] == b[tu_column(fcols, fc, same[c])]);
+    const double *n = a + tu_column(cols, nc, "n1");
+    assert_true(fabs(b[tu_column(fcols, fc, "n")] - tu_norm3(n)) <= 1e-12 * (1 + tu_norm3(n)));
     seen++;
   }
   assert_true(seen > 0);
@@ -188,7 +180,7 @@ static void test_frames_discrete(void **state) {
   int nr, jc;
   const char *const *jcols;
   const double *jt = an_sink_memory_table(kb, AN_TAB_JOINTS, &nr, &jc, &jcols);
-  int p = col_of(cols, nc, "p"), nu = col_of(jcols, jc, "nu1"), tau = col_of(jcols, jc, "tau1");
+  int p = tu_column(cols, nc, "p"), nu = tu_column(jcols, jc, "nu1"), tau = tu_column(jcols, jc, "tau1");
   int seen = 0;
   for (int i = 0; i < nr; i++) {
     const double *r = jt + (size_t)i * jc;

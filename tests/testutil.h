@@ -27,6 +27,14 @@ static inline double tu_norm3(const double *a) {
   return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
 }
 
+/* Index of column name in a table's column names cols (fails when absent). */
+static inline int tu_column(const char *const *cols, int nc, const char *name) {
+  for (int j = 0; j < nc; j++)
+    if (!strcmp(cols[j], name)) return j;
+  fail_msg("no column %s", name);
+  return -1;
+}
+
 /* Model of cfg or fail the test. */
 static inline an_model *tu_model(const an_config *cfg) {
   char err[512];
