@@ -41,7 +41,16 @@ APP_LIBS := $(if $(HDF5_LINKED),$(HDF5_LINKED) $(call APP_LIB,sz) $(call APP_LIB
 # APP_STATIC= (empty) links the program itself that way, with no twin.
 APP_STATIC  ?= $(if $(and $(HDF5_LINKED),$(wildcard $(shell $(CC) -print-file-name=libc.a)),$(if $(filter -l%,$(APP_LIBS)),,all .a)),$(if $(findstring -fsanitize,$(CFLAGS)),,yes))
 APP_DYN_LDFLAGS ?= -no-pie
-APP_LDFLAGS ?= $(if $(APP_STATIC),-static -Wl$(APP_NODL_WRAP),$(APP_DYN_LDFLAGS))
+# The static program's code and read-only data on 2 MB boundaries, each a
+# whole number of 2 MB (app/static/hugetext.ld; GNU ld, x86-64), and its
+# file read into the page cache as 2 MB pages after each link and install
+# ($(BUILD)/pagecache): a start then maps its code with 3 entries, not
+# touching 1100 4 kB pages one by one (docs/performance.md "Code on 2 MB
+# pages").  APP_HUGETEXT= (empty) links it as before.
+APP_HUGETEXT ?= $(if $(APP_STATIC),$(if $(and $(filter x86_64-%,$(shell $(CC) -dumpmachine)),$(shell $(CC) -Wl,--version 2>/dev/null | grep -m1 'GNU ld')),yes))
+APP_HUGE_LDFLAGS = $(if $(APP_HUGETEXT),$(APP_HUGE_LINK))
+APP_HUGE_LINK = -Wl,-z,max-page-size=0x200000 -Wl,-T,app/static/hugetext.ld
+APP_LDFLAGS ?= $(if $(APP_STATIC),-static -Wl$(APP_NODL_WRAP) $(APP_HUGE_LDFLAGS),$(APP_DYN_LDFLAGS))
 APP_NODL_WRAP = ,--wrap=dlopen,--wrap=dlsym,--wrap=dlclose,--wrap=dlerror
 APP_TWIN     = $(if $(APP_STATIC),$(BUILD)/anguilla-dynamic)
 override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS) $(if $(HDF5_SONAME),-DAN_HDF5_SONAME='"$(HDF5_SONAME)"') $(if $(NLOPT_SONAME),-DAN_NLOPT_SONAME='"$(NLOPT_SONAME)"')
@@ -84,8 +93,15 @@ $(BUILD)/libanguilla.a: $(LIB_OBJ)
 APP_NODL = $(if $(APP_STATIC),$(BUILD)/obj/app_static_nodl.o)
 $(BUILD)/obj/app_static_nodl.o: app/static/nodl.c | $(BUILD)/obj
 	$(CC) $(CFLAGS) -c $< -o $@
-$(BUILD)/anguilla: $(APP_OBJ) $(APP_NODL) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_TWIN)
-	$(CC) $(CFLAGS) $(APP_LDFLAGS) $(APP_OBJ) $(APP_NODL) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_LIBS) $(LDLIBS) -o $@
+APP_HUGE = $(if $(APP_HUGETEXT),$(BUILD)/obj/app_static_hugetext.o)
+$(BUILD)/obj/app_static_hugetext.o: app/static/hugetext.c app/static/hugetext.ld | $(BUILD)/obj
+	$(CC) $(CFLAGS) -c $< -o $@
+# a program's file put back into the page cache in 2 MB pages (app/tools/pagecache.c)
+$(BUILD)/pagecache: app/tools/pagecache.c | $(BUILD)/obj
+	$(CC) $(CFLAGS) $< -o $@
+$(BUILD)/anguilla: $(APP_OBJ) $(APP_NODL) $(APP_HUGE) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_TWIN) $(if $(APP_HUGETEXT),$(BUILD)/pagecache)
+	$(CC) $(CFLAGS) $(APP_LDFLAGS) $(APP_OBJ) $(APP_NODL) $(APP_HUGE) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_LIBS) $(LDLIBS) -o $@
+	$(if $(APP_HUGETEXT),$(BUILD)/pagecache $@)
 $(BUILD)/anguilla-dynamic: $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a
 	$(CC) $(CFLAGS) $(APP_DYN_LDFLAGS) $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_LIBS) $(LDLIBS) -o $@
 # anguilla view's page: viewer/ and three.js (Debian's libjs-three) as C arrays
@@ -110,6 +126,7 @@ install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(LIBDIR)/pkgconfig \
 	  $(DESTDIR)$(PREFIX)/include/anguilla
 	install -m 755 $(BUILD)/anguilla $(DESTDIR)$(PREFIX)/bin/anguilla
+	$(if $(APP_HUGETEXT),$(BUILD)/pagecache $(DESTDIR)$(PREFIX)/bin/anguilla)
 	$(if $(APP_TWIN),install -d $(DESTDIR)$(PREFIX)/libexec/anguilla && install -m 755 $(APP_TWIN) $(DESTDIR)$(PREFIX)/libexec/anguilla/anguilla-dynamic)
 	install -m 644 $(BUILD)/libanguilla.a $(DESTDIR)$(LIBDIR)/libanguilla.a
 	install -m 755 $(BUILD)/libanguilla.so.$(VERSION) $(DESTDIR)$(LIBDIR)/
@@ -163,8 +180,9 @@ mpi: $(BUILD)/anguilla-mpi
 # every test program (the CLI tests need build/anguilla), then the installed
 # library and the Python package (not with C_ONLY=1: make sanitize, whose
 # instrumented library Python cannot load)
-test: $(TESTS) $(BUILD)/anguilla $(MPI_BIN)
-	@fail=0; for t in $(TESTS); do echo "== $$t"; ANGUILLA=$(BUILD)/anguilla ANGUILLA_MPI=$(MPI_BIN) $$t || fail=1; done; \
+test: $(TESTS) $(BUILD)/anguilla $(BUILD)/pagecache $(MPI_BIN)
+	@fail=0; for t in $(TESTS); do echo "== $$t"; ANGUILLA=$(BUILD)/anguilla ANGUILLA_MPI=$(MPI_BIN) \
+	  ANGUILLA_PAGECACHE=$(BUILD)/pagecache ANGUILLA_HUGETEXT=$(APP_HUGETEXT) $$t || fail=1; done; \
 	if [ -z "$(C_ONLY)" ]; then \
 	echo "== install through pkg-config"; $(MAKE) --no-print-directory -j1 test-install || fail=1; \
 	echo "== python (pytest)"; $(MAKE) --no-print-directory -j1 test-python || fail=1; fi; \
@@ -175,10 +193,11 @@ $(BUILD)/bench: bench/bench.c $(BUILD)/libanguilla.a
 # the library (bench/bench.c), the sweeps (bench/bench_sweep.c), then the
 # Python package and the CLI end to end (python/bench/bench.py: anguilla.run's
 # overhead, a Python gait per shape, four threads, csv and hdf5 files)
-bench: $(BUILD)/bench bench-sweep $(BUILD)/anguilla python
+bench: $(BUILD)/bench bench-sweep $(BUILD)/anguilla $(BUILD)/pagecache python
 	$(BUILD)/bench
 	@if [ -z "$(PYTHON)" ]; then echo "make bench: the Python part SKIPPED: no python3 with cffi, numpy and pytest"; \
-	else ANGUILLA=$(BUILD)/anguilla PYTHONPATH=$(BUILD)/python $(PYTHON) python/bench/bench.py; fi
+	else ANGUILLA=$(BUILD)/anguilla PYTHONPATH=$(BUILD)/python $(if $(APP_HUGETEXT),ANGUILLA_PAGECACHE=$(BUILD)/pagecache) \
+	  $(PYTHON) python/bench/bench.py; fi
 
 # sweep throughput and scheduler cost (docs/performance.md "Sweeps")
 $(BUILD)/bench_sweep: bench/bench_sweep.c $(BUILD)/libanguilla.a

@@ -22,6 +22,7 @@ from anguilla._lib import ffi, lib
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 SPIRAL = os.path.join(ROOT, "examples", "spiral.yaml")
 CLI = os.environ.get("ANGUILLA", os.path.join(ROOT, "build", "anguilla"))
+PAGECACHE = os.environ.get("ANGUILLA_PAGECACHE", "")  # app/tools/pagecache.c, when built
 REPS = int(os.environ.get("BENCH_REPS", "15"))
 
 
@@ -144,26 +145,45 @@ def sinks():
     print("   run.h5              %8.2f ms   file  %+.2f ms" % (1e3 * th, 1e3 * (th - tm)))
 
 
+def cli_row(d, fmt, th, label=""):
+    """One line of section 5: REPS runs of the CLI into d/fmt."""
+    out = os.path.join(d, fmt)
+    walls, cpus = [], []
+    for _ in range(REPS):
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        subprocess.run([CLI, "run", SPIRAL, "-o", out, "-q", "--set",
+                        "output.format=" + fmt, "--threads", str(th)], check=True)
+        walls.append(time.perf_counter() - t0)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
+    size = sum(os.path.getsize(os.path.join(out, f)) for f in os.listdir(out))
+    w, wm = min(walls), sorted(walls)[len(walls) // 2]
+    print("   %-5s --threads %d %8.2f ms wall best, %8.2f median (%6.0f x real time), "
+          "%6.2f ms CPU, %.2f MB%s" % (fmt, th, 1e3 * w, 1e3 * wm, 10 / wm, 1e3 * min(cpus),
+                                       size / 1e6, label))
+
+
+def pagecache(*flags):
+    """The program's file read into the page cache again (app/tools/pagecache.c:
+    in 2 MB pages, or with -s as a first start leaves it); its -v line."""
+    r = subprocess.run([PAGECACHE, "-v", *flags, CLI], capture_output=True, text=True)
+    return r.stdout.strip() if r.returncode == 0 else "pagecache failed: " + r.stderr.strip()
+
+
 def cli():
-    """Section 5: wall and CPU time of the whole program, files included."""
+    """Section 5: wall and CPU time of the whole program, files included; with
+    the pagecache tool, first the hdf5 run with the program's code on 4 kB
+    pages (docs/performance.md "Code on 2 MB pages"), then every run with it
+    on 2 MB pages, as make and make install leave it."""
     print("5. The CLI's spiral example end to end (anguilla run, files written, 10 s simulated)")
     with tempfile.TemporaryDirectory() as d:
+        if PAGECACHE:
+            print("   " + pagecache("-s"))
+            cli_row(d, "hdf5", 2, "  (code on 4 kB pages)")
+            print("   " + pagecache())
         for fmt, th in (("csv", 1), ("csv", 2), ("hdf5", 1), ("hdf5", 2)):
-            out = os.path.join(d, fmt)
-            walls, cpus = [], []
-            for _ in range(REPS):
-                r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-                t0 = time.perf_counter()
-                subprocess.run([CLI, "run", SPIRAL, "-o", out, "-q", "--set",
-                                "output.format=" + fmt, "--threads", str(th)], check=True)
-                walls.append(time.perf_counter() - t0)
-                r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-                cpus.append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
-            size = sum(os.path.getsize(os.path.join(out, f)) for f in os.listdir(out))
-            w, wm = min(walls), sorted(walls)[len(walls) // 2]
-            print("   %-5s --threads %d %8.2f ms wall best, %8.2f median (%6.0f x real time), "
-                  "%6.2f ms CPU, %.2f MB" % (fmt, th, 1e3 * w, 1e3 * wm, 10 / wm, 1e3 * min(cpus),
-                                             size / 1e6))
+            cli_row(d, fmt, th)
 
 
 if __name__ == "__main__":
