@@ -3,11 +3,15 @@
 #           | shared | install PREFIX=... | python (docs/python.md)
 CC      ?= cc
 CFLAGS  ?= -O3 -g
-# Portable by default (any x86-64, aarch64), with AVX2 copies of the hot
-# kernels chosen when the program loads (x86-64, GCC: src/engine/an_math.h
-# AN_HOT); ARCH=-mavx2 builds everything for AVX2, ARCH=-DAN_NO_DISPATCH
-# nothing (docs/performance.md: the same bits either way, make arch-check)
+# Portable by default (any x86-64, aarch64), with AVX2 and x86-64-v4 copies
+# of the hot kernels chosen when the program loads (x86-64, GCC:
+# src/engine/an_math.h AN_HOT); ARCH=-mavx2 builds everything for AVX2,
+# ARCH=-DAN_NO_AVX512 leaves the v4 copies out, ARCH=-DAN_NO_DISPATCH every
+# copy (docs/performance.md: the same bits every way, make arch-check)
 ARCH    ?=
+# the x86-64-v4 copies of the hot kernels keep to 256-bit vectors, as the
+# AVX2 ones (src/engine/an_math.h AN_HOT)
+ARCH_X86 := $(if $(filter x86_64-%,$(shell $(CC) -dumpmachine)),-mprefer-vector-width=256)
 LAYERS   = engine chain config io run sweep
 # libhdf5 is loaded when a run writes or reads run.h5 (src/io/sink_hdf5.c):
 # its header at build time, its soname found here
@@ -53,7 +57,7 @@ APP_HUGE_LINK = -Wl,-z,max-page-size=0x200000 -Wl,-T,app/static/hugetext.ld
 APP_LDFLAGS ?= $(if $(APP_STATIC),-static -Wl$(APP_NODL_WRAP) $(APP_HUGE_LDFLAGS),$(APP_DYN_LDFLAGS))
 APP_NODL_WRAP = ,--wrap=dlopen,--wrap=dlsym,--wrap=dlclose,--wrap=dlerror
 APP_TWIN     = $(if $(APP_STATIC),$(BUILD)/anguilla-dynamic)
-override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS) $(if $(HDF5_SONAME),-DAN_HDF5_SONAME='"$(HDF5_SONAME)"') $(if $(NLOPT_SONAME),-DAN_NLOPT_SONAME='"$(NLOPT_SONAME)"')
+override CFLAGS += -std=c11 -Wall -Wextra -fno-math-errno $(ARCH_X86) $(ARCH) -D_DEFAULT_SOURCE -Iinclude $(addprefix -Isrc/,$(LAYERS)) $(HDF5_CFLAGS) $(if $(HDF5_SONAME),-DAN_HDF5_SONAME='"$(HDF5_SONAME)"') $(if $(NLOPT_SONAME),-DAN_NLOPT_SONAME='"$(NLOPT_SONAME)"')
 LDLIBS   = -lyaml -lgsl -lgslcblas -ldl -lm -pthread
 BUILD   ?= build
 # the shared library: libanguilla.so.$(SOVER) -> libanguilla.so.$(VERSION)
@@ -150,7 +154,7 @@ test-install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
 	sh tests/install_check.sh $(BUILD)
 # the portable build and the AVX2 one give the same bytes on the four examples
 arch-check: $(BUILD)/anguilla
-	$(MAKE) --no-print-directory BUILD=$(BUILD)-avx2 ARCH=-mavx2 $(BUILD)-avx2/anguilla
+	$(MAKE) --no-print-directory BUILD=$(BUILD)-avx2 ARCH="-mavx2 -DAN_NO_AVX512" $(BUILD)-avx2/anguilla
 	$(MAKE) --no-print-directory BUILD=$(BUILD)-portable ARCH=-DAN_NO_DISPATCH $(BUILD)-portable/anguilla
 	@for e in examples/*.yaml; do n=$$(basename $$e .yaml); \
 	  for v in portable avx2; do \
@@ -159,7 +163,7 @@ arch-check: $(BUILD)/anguilla
 	  for v in portable avx2; do for f in head torque fields body; do \
 	    cmp $(BUILD)/arch/default/$$n/$$f.csv $(BUILD)/arch/$$v/$$n/$$f.csv || \
 	    { echo "arch-check: $$n/$$f.csv differs ($$v)"; exit 1; }; done; done; \
-	  echo "arch-check: $$n: the same bytes (dispatched, portable only, -mavx2)"; done
+	  echo "arch-check: $$n: the same bytes (dispatched, portable only, -mavx2 without the v4 copies)"; done
 # the Python package's tests (pytest); a clear skip without the modules
 test-python: python $(BUILD)/anguilla
 	@if [ -z "$(PYTHON)" ]; then echo "make test: Python tests SKIPPED: no python3 with cffi, numpy and pytest (sh scripts/install-deps.sh)"; \

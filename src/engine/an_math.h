@@ -7,15 +7,22 @@
 #include <stdint.h>
 #include <string.h>
 
-/* A hot kernel: on x86-64 with GCC, an AVX2 copy beside the portable one,
- * chosen when the program loads (ifunc; docs/performance.md "Portable
- * build").  The same bits either way: ISO C mode contracts no FMA and no
- * reduction is reordered (make arch-check).  -DAN_NO_DISPATCH turns it off.
- * On a 64-byte boundary, so that its loops lie the same whatever code
- * comes before it: the same program was 0.66 ms slower on the spiral with
- * its kernels at 32 bytes past one (docs/performance.md). */
+/* A hot kernel: on x86-64 with GCC, an AVX2 copy and an x86-64-v4
+ * (AVX-512) one beside the portable one, chosen when the program loads
+ * (ifunc; docs/performance.md "Portable build").  The v4 copy keeps 256-bit
+ * vectors (the Makefile's -mprefer-vector-width=256) and gains AVX-512's 32
+ * registers: the head's densities spill a third less.  The same bits every
+ * way: ISO C mode contracts no FMA and no reduction is reordered (make
+ * arch-check).  -DAN_NO_AVX512 leaves the v4 copy out, -DAN_NO_DISPATCH
+ * every copy.  On a 64-byte boundary, so that its loops lie the same
+ * whatever code comes before it: the same program was 0.66 ms slower on the
+ * spiral with its kernels at 32 bytes past one (docs/performance.md). */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(AN_NO_DISPATCH)
+#ifdef AN_NO_AVX512
 #define AN_HOT __attribute__((target_clones("avx2", "default"), aligned(64)))
+#else
+#define AN_HOT __attribute__((target_clones("arch=x86-64-v4", "avx2", "default"), aligned(64)))
+#endif
 #else
 #define AN_HOT __attribute__((aligned(64)))
 #endif
