@@ -100,8 +100,8 @@ struct an_sink {
    * on the other (the sink keeps its own lock, and idle never waits for it:
    * 0 while the other thread holds it); returns 1 when it did some (call it
    * again), 0 when none is there now.  The hdf5 sink makes run.h5's file,
-   * groups and datasets there and, once the last row is in, writes the
-   * columns; the files sink formats the CSV rows waiting. */
+   * groups and datasets there (its columns, once the last row is in, are
+   * end's); the files sink formats the CSV rows waiting. */
   int (*idle)(an_sink *s);
 };
 

@@ -432,11 +432,13 @@ static int ahead_write(hdf5_sink *o, const an_run_summary *sum, char *err, size_
 }
 
 /* A slice of run.h5 made ahead, holding the library's lock; 0 without
- * waiting when another thread holds it (an_sink.idle never waits). */
+ * waiting when another thread holds it (an_sink.idle never waits).  The
+ * columns are left to end: the loop's thread, which added the rows and has
+ * them in its cache (the trajectory's thread took 0.29 ms for them). */
 static int h5_idle(an_sink *s) {
   hdf5_sink *o = (hdf5_sink *)s;
   if (pthread_mutex_trylock(&an_h5_lock)) return 0;
-  int more = ahead_slice(o);
+  int more = o->ahead == AHEAD_MADE ? 0 : ahead_slice(o);
   pthread_mutex_unlock(&an_h5_lock);
   return more;
 }

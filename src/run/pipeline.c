@@ -22,6 +22,7 @@
 #define BEHIND 8         /* states in the ring past which the trajectory's thread computes the rows' momentum */
 #define GO_SPIN_NS 5000000LL /* the new thread spins this long for its system (a wake costs 0.1 to 1 ms) */
 #define SPARE_BYTES ((size_t)6 << 20) /* shape slots faulted in ahead: the spiral example's 5.2 MB */
+#define TAIL_SPIN_NS 200000LL /* the trajectory made, it waits this long for more of the sink's work */
 
 typedef struct {
   an_pipe_kind kind;
@@ -154,14 +155,20 @@ static void *trajectory(void *arg) {
     if (w && w->idle && atomic_load(&p->head) - atomic_load(&p->tail) > AHEAD_IDLE) w->idle(w);
   }
   /* the trajectory made, while the loop's thread catches up and sums up the
-   * run: the sink's work ahead that there is now, and no more.  The rows'
-   * own slice (run.h5's columns) waits for the last row: the loop's thread,
-   * whose cache holds the rows, does it.  Spinning for it here (5 ms at
-   * most, before) gained nothing on a quiet machine and cost 0.3 to 0.5 ms
-   * on a busy one, where the spinning processor is taken from the other
-   * (docs/performance.md "Code on 2 MB pages"). */
+   * run: the sink's work ahead, until none has come for TAIL_SPIN_NS (the
+   * other thread may hold the sink's lock for a slice).  The work that
+   * comes with the last row is the loop's thread's (an_sink.idle), so the
+   * processor is not held until the run's end. */
   an_sink *k = atomic_load(&p->sink);
-  while (k && k->idle && !atomic_load(&p->quit) && k->idle(k)) {}
+  long long t0 = now_ns();
+  while (k && k->idle && !atomic_load(&p->quit)) {
+    if (k->idle(k)) {
+      t0 = now_ns();
+    } else {
+      if (now_ns() - t0 > TAIL_SPIN_NS) break;
+      for (int i = 0; i < 64; i++) relax();
+    }
+  }
   return NULL;
 }
 
