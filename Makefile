@@ -105,7 +105,7 @@ $(BUILD)/pagecache: app/tools/pagecache.c | $(BUILD)/obj
 	$(CC) $(CFLAGS) $< -o $@
 $(BUILD)/anguilla: $(APP_OBJ) $(APP_NODL) $(APP_HUGE) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_TWIN) $(if $(APP_HUGETEXT),$(BUILD)/pagecache)
 	$(CC) $(CFLAGS) $(APP_LDFLAGS) $(APP_OBJ) $(APP_NODL) $(APP_HUGE) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_LIBS) $(LDLIBS) -o $@
-	$(if $(APP_HUGETEXT),$(BUILD)/pagecache $@)
+	$(if $(APP_HUGETEXT),$(BUILD)/pagecache $@ || true)
 $(BUILD)/anguilla-dynamic: $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a
 	$(CC) $(CFLAGS) $(APP_DYN_LDFLAGS) $(APP_OBJ) $(BUILD)/obj/view_assets.o $(BUILD)/libanguilla.a $(APP_LIBS) $(LDLIBS) -o $@
 # anguilla view's page: viewer/ and three.js (Debian's libjs-three) as C arrays
@@ -130,7 +130,7 @@ install: $(BUILD)/anguilla $(BUILD)/libanguilla.a shared
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(LIBDIR)/pkgconfig \
 	  $(DESTDIR)$(PREFIX)/include/anguilla
 	install -m 755 $(BUILD)/anguilla $(DESTDIR)$(PREFIX)/bin/anguilla
-	$(if $(APP_HUGETEXT),$(BUILD)/pagecache $(DESTDIR)$(PREFIX)/bin/anguilla)
+	$(if $(APP_HUGETEXT),$(BUILD)/pagecache $(DESTDIR)$(PREFIX)/bin/anguilla || true)
 	$(if $(APP_TWIN),install -d $(DESTDIR)$(PREFIX)/libexec/anguilla && install -m 755 $(APP_TWIN) $(DESTDIR)$(PREFIX)/libexec/anguilla/anguilla-dynamic)
 	install -m 644 $(BUILD)/libanguilla.a $(DESTDIR)$(LIBDIR)/libanguilla.a
 	install -m 755 $(BUILD)/libanguilla.so.$(VERSION) $(DESTDIR)$(LIBDIR)/
