@@ -199,6 +199,9 @@ void an_gait_table_strain_point(const an_model *m, void *ws, int p, double t, do
                                 double Gd[3], double Gdd[3]);
 void an_gait_table_free(an_model *m);
 
+/* A transparent huge page: the large caches' blocks are whole ones (model.c, spare.c). */
+#define AN_HUGE_PAGE ((size_t)2 << 20)
+
 /* spare.c: 2 MB pages reserved (once) for the next large caches (the shape
  * slots), faulted in ahead a page at a time, handed out and given back,
  * whether a block lies in them, and released once the run is over */

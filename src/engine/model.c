@@ -6,17 +6,15 @@
 
 #include "engine.h"
 
-#define HUGE_PAGE ((size_t)2 << 20)
-
 /* Memory for a large cache, on 2 MB pages where the kernel offers them
  * (madvise): first touched a few 4 kB pages at a time, the phase slots of a
  * 10 s run cost 900 page faults, a third of the run on a virtual machine. */
 static void *alloc_cache(size_t bytes) {
-  if (bytes < HUGE_PAGE / 2) return malloc(bytes);
+  if (bytes < AN_HUGE_PAGE / 2) return malloc(bytes);
   void *p = NULL;
-  size_t len = (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE;
+  size_t len = (bytes + AN_HUGE_PAGE - 1) / AN_HUGE_PAGE * AN_HUGE_PAGE;
   if ((p = an_cache_spare_take(len))) return p; /* faulted in ahead (spare.c) */
-  if (posix_memalign(&p, HUGE_PAGE, len)) return NULL;
+  if (posix_memalign(&p, AN_HUGE_PAGE, len)) return NULL;
 #ifdef MADV_HUGEPAGE
   madvise(p, len, MADV_HUGEPAGE); /* advice only: 4 kB pages if refused */
 #endif

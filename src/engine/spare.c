@@ -9,8 +9,6 @@
 
 #include "engine.h"
 
-#define HUGE_PAGE ((size_t)2 << 20)
-
 /* The spare, under its lock; a page is faulted in outside it. */
 static struct {
   pthread_mutex_t mu;
@@ -35,10 +33,10 @@ static void release_locked(void) {
 /* Reserve `bytes` of 2 MB pages for the large caches made next; once a
  * process.  Advice only: 4 kB pages where the kernel refuses. */
 void an_cache_spare(size_t bytes) {
-  size_t len = (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE;
+  size_t len = (bytes + AN_HUGE_PAGE - 1) / AN_HUGE_PAGE * AN_HUGE_PAGE;
   pthread_mutex_lock(&sp.mu);
   void *p = NULL;
-  if (!sp.made && len && !posix_memalign(&p, HUGE_PAGE, len)) {
+  if (!sp.made && len && !posix_memalign(&p, AN_HUGE_PAGE, len)) {
 #ifdef MADV_HUGEPAGE
     madvise(p, len, MADV_HUGEPAGE);
 #endif
@@ -56,14 +54,14 @@ int an_cache_spare_fault(void) {
   pthread_mutex_lock(&sp.mu);
   char *page = NULL;
   if (sp.base && !sp.closed && sp.faulted < sp.len) {
-    page = sp.base + sp.len - sp.faulted - HUGE_PAGE;
-    sp.faulted += HUGE_PAGE;
+    page = sp.base + sp.len - sp.faulted - AN_HUGE_PAGE;
+    sp.faulted += AN_HUGE_PAGE;
     sp.faulting = 1;
   }
   pthread_mutex_unlock(&sp.mu);
   if (!page) return 0;
 #ifdef MADV_POPULATE_WRITE
-  madvise(page, HUGE_PAGE, MADV_POPULATE_WRITE); /* Linux 5.14; refused before: faulted on use */
+  madvise(page, AN_HUGE_PAGE, MADV_POPULATE_WRITE); /* Linux 5.14; refused before: faulted on use */
 #endif
   pthread_mutex_lock(&sp.mu);
   sp.faulting = 0;
